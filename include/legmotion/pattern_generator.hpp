@@ -1,0 +1,129 @@
+// The walking pattern generator of Fig. 2, one control cycle at a time:
+//
+//   footsteps --(landing modification A, Sec. V-A)--> COG generator (waist reference, Sec. II)
+//                                                  \-> swing-leg generator (Sec. IV, Alg. 1-2)
+//   references --> constraint solver (QP of Eq. 7-9) --> joint velocities --> joint angles
+//   relaxation error e --(landing modification B, Eq. 10-11)--> next landing position
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "legmotion/common.hpp"
+#include "legmotion/footstep_plan.hpp"
+#include "legmotion/model/robot_config.hpp"
+
+namespace legmotion {
+
+enum class SwingPlanner;
+enum class QpStatus;
+class RobotModel;
+
+struct GeneratorSettings {
+  double control_period = 0.005;     ///< [s]
+  bool collision_avoidance = true;   ///< velocity dampers between collision spheres, Eq. (2)-(3)
+  bool joint_limits = true;          ///< velocity dampers on joint angles/velocities, Eq. (4)-(6)
+  bool minkowski_planner = true;     ///< Sec. IV planner; false: straight lines (conventional)
+  bool landing_modification = true;  ///< Sec. V-A overlap removal and V-B reachability feedback
+  bool soft_waist_height = false;    ///< relax the waist height with weight 1.0, Eq. (12)
+  double safety_distance = 0.03;     ///< d_s [m]
+  double interaction_distance = 0.2; ///< d_i [m]
+  double damping = 1.5;              ///< xi [m/s]
+  double foot_margin = 0.03;         ///< [m] kept between soles
+  /// A swing sole that ends farther than this from its landing pose fails the walk [m].
+  double landing_tolerance = 0.005;
+  void validate() const;
+};
+
+/// Result of a footstep change request.
+enum class ChangeStatus {
+  Applied,        ///< followed (possibly moved by landing modification A)
+  Frozen,         ///< the step is in the final window of its swing: reported, not followed
+  AlreadyLanded,  ///< the step's swing has ended
+};
+const char* to_string(ChangeStatus s);
+
+/// A footstep as given and as realized (reported to the footstep planner, Sec. VII).
+struct RealizedFootstep {
+  int step = 0;
+  Side side = Side::Right;
+  Pose2 given;        ///< last request that was followed
+  Pose2 realized;     ///< landing pose finally commanded (equals the actual landing)
+  bool by_overlap = false;  ///< moved by the minimum translation, Sec. V-A
+  bool by_reach = false;    ///< moved by the relaxation feedback, Eq. (10)-(11)
+  bool landed = false;
+};
+
+/// Time spent in each stage of one cycle [us].
+struct StageTimes {
+  double cog = 0, swing = 0, kinematics = 0, qp = 0, landing = 0, total = 0;
+};
+
+/// Everything one cycle produces. Poses are world poses.
+struct CycleOutput {
+  double t = 0.0;                 ///< time of this sample [s]
+  PhaseInfo phase;
+  Side support = Side::Left;      ///< support foot in single support (frame of the QP otherwise)
+  bool double_support = true;
+  Eigen::Matrix<double, 12, 1> q = Eigen::Matrix<double, 12, 1>::Zero();
+  Eigen::Matrix<double, 12, 1> qdot = Eigen::Matrix<double, 12, 1>::Zero();
+  Eigen::Isometry3d waist = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d sole[2] = {Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
+  Eigen::Vector3d cog = Eigen::Vector3d::Zero();
+  Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();
+  Eigen::Vector2d zmp_plan = Eigen::Vector2d::Zero();
+  Eigen::Vector3d waist_reference = Eigen::Vector3d::Zero();
+  Eigen::Vector3d swing_reference = Eigen::Vector3d::Zero();  ///< world, swing sole origin
+  Eigen::Vector3d relaxation = Eigen::Vector3d::Zero();       ///< e of Eq. (9)/(12)
+  double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]
+  QpStatus qp_status;
+  bool footprints_changed = false;
+  StageTimes time_us;
+};
+
+class PatternGenerator {
+ public:
+  PatternGenerator(const RobotConfig& robot, const GeneratorSettings& settings,
+                   const Pose2& start_left, const Pose2& start_right,
+                   double initial_double_support = 1.0, double final_double_support = 1.0,
+                   std::size_t max_footsteps = 4096);
+  ~PatternGenerator();
+
+  /// Appends a footstep (landing modification A applies at once). Not allowed after the walk
+  /// has entered its final double support.
+  void add_footstep(const Footstep& step);
+  /// Replaces the requested landing pose of step i.
+  ChangeStatus change_footstep(std::size_t i, const Pose2& landing);
+
+  /// Runs one control cycle and returns its output (the state at time() after the cycle).
+  const CycleOutput& step();
+  /// The state at the current time (before any step: the initial posture at t = 0).
+  const CycleOutput& output() const { return out_; }
+
+  bool finished() const;
+  double time() const;
+  /// Non-empty when the walk could not continue (for example a swing sole stopped short of its
+  /// landing); step() then holds the last posture.
+  const std::string& failure() const { return failure_; }
+  int steps_completed() const;
+  const std::vector<RealizedFootstep>& footprints() const { return footprints_; }
+  const FootstepPlan& plan() const;
+  const RobotModel& model() const;
+  const GeneratorSettings& settings() const { return settings_; }
+  int qp_variables() const;
+  int qp_equalities() const;
+  int qp_inequalities() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  GeneratorSettings settings_;
+  CycleOutput out_;
+  std::vector<RealizedFootstep> footprints_;
+  std::string failure_;
+};
+
+}  // namespace legmotion

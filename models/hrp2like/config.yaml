@@ -1,0 +1,27 @@
+# Robot config of the bundled HRP-2-like biped (values and sources: README.md).
+name: hrp2like
+urdf: hrp2like.urdf            # relative to this file
+root_link: WAIST_LINK
+legs:
+  right: {joints: [RLEG_HIP_Y, RLEG_HIP_R, RLEG_HIP_P, RLEG_KNEE, RLEG_ANKLE_P, RLEG_ANKLE_R], sole_frame: r_sole}
+  left:  {joints: [LLEG_HIP_Y, LLEG_HIP_R, LLEG_HIP_P, LLEG_KNEE, LLEG_ANKLE_P, LLEG_ANKLE_R], sole_frame: l_sole}
+locked_joints: {}              # joint: value [rad] for non-leg joints (the model has none)
+# Sole outline in the sole frame, counter-clockwise [m]: 0.217 x 0.138, ankle 0.140 from the toe
+# edge and 0.077 from the heel edge, centred laterally.
+sole_polygon: [[0.14, 0.069], [-0.077, 0.069], [-0.077, -0.069], [0.14, -0.069]]
+half_sitting_deg: {RLEG_HIP_Y: 0, RLEG_HIP_R: 0, RLEG_HIP_P: -26, RLEG_KNEE: 50, RLEG_ANKLE_P: -24, RLEG_ANKLE_R: 0,
+                   LLEG_HIP_Y: 0, LLEG_HIP_R: 0, LLEG_HIP_P: -26, LLEG_KNEE: 50, LLEG_ANKLE_P: -24, LLEG_ANKLE_R: 0}
+# Three spheres per shank (LINK3 frame: origin on the knee axis, shank along -z) and two per foot
+# (LINK5 frame: origin at the ankle, sole 0.105 m below) on the sole's centre line, 0.06 m above it.
+collision_spheres:             # center in the link frame [m]
+  - {name: r_shank_0, link: RLEG_LINK3, center: [0.0, 0.0, -0.05], radius: 0.055}
+  - {name: r_shank_1, link: RLEG_LINK3, center: [0.0, 0.0, -0.15], radius: 0.055}
+  - {name: r_shank_2, link: RLEG_LINK3, center: [0.0, 0.0, -0.25], radius: 0.055}
+  - {name: r_foot_heel, link: RLEG_LINK5, center: [-0.04, 0.0, -0.045], radius: 0.065}
+  - {name: r_foot_toe, link: RLEG_LINK5, center: [0.09, 0.0, -0.045], radius: 0.065}
+  - {name: l_shank_0, link: LLEG_LINK3, center: [0.0, 0.0, -0.05], radius: 0.055}
+  - {name: l_shank_1, link: LLEG_LINK3, center: [0.0, 0.0, -0.15], radius: 0.055}
+  - {name: l_shank_2, link: LLEG_LINK3, center: [0.0, 0.0, -0.25], radius: 0.055}
+  - {name: l_foot_heel, link: LLEG_LINK5, center: [-0.04, 0.0, -0.045], radius: 0.065}
+  - {name: l_foot_toe, link: LLEG_LINK5, center: [0.09, 0.0, -0.045], radius: 0.065}
+collision_pairs: left_vs_right   # every left sphere against every right sphere (25 pairs)

@@ -1,0 +1,46 @@
+#include <nanobind/nanobind.h>
+
+#include "legmotion/footstep_plan.hpp"
+
+namespace nb = nanobind;
+using namespace legmotion;
+
+void expose_footstep_plan(nb::module_& m) {
+  nb::class_<Footstep>(m, "Footstep")
+      .def(nb::init<>())
+      .def_rw("side", &Footstep::side)
+      .def_rw("pose", &Footstep::pose)
+      .def_rw("single_support", &Footstep::single_support)
+      .def_rw("double_support", &Footstep::double_support)
+      .def_rw("step_height", &Footstep::step_height);
+
+  nb::enum_<PhaseInfo::Kind>(m, "PhaseKind")
+      .value("InitialDouble", PhaseInfo::Kind::InitialDouble)
+      .value("Single", PhaseInfo::Kind::Single)
+      .value("Double", PhaseInfo::Kind::Double)
+      .value("FinalDouble", PhaseInfo::Kind::FinalDouble);
+
+  nb::class_<PhaseInfo>(m, "PhaseInfo")
+      .def_ro("kind", &PhaseInfo::kind)
+      .def_ro("step", &PhaseInfo::step)
+      .def_ro("t_start", &PhaseInfo::t_start)
+      .def_ro("t_end", &PhaseInfo::t_end);
+
+  nb::class_<FootstepPlan>(m, "FootstepPlan")
+      .def(nb::init<const Pose2&, const Pose2&, double, double>(), nb::arg("start_left"),
+           nb::arg("start_right"), nb::arg("initial_double_support") = 1.0,
+           nb::arg("final_double_support") = 1.0)
+      .def("push_back", &FootstepPlan::push_back)
+      .def("set_landing", &FootstepPlan::set_landing)
+      .def("__len__", &FootstepPlan::size)
+      .def("__getitem__", [](const FootstepPlan& p, std::size_t i) {
+        if (i >= p.size()) throw nb::index_error();
+        return p[i];
+      })
+      .def("start", &FootstepPlan::start)
+      .def("step_start", &FootstepPlan::step_start)
+      .def("landing_time", &FootstepPlan::landing_time)
+      .def("end_time", &FootstepPlan::end_time)
+      .def("phase_at", &FootstepPlan::phase_at)
+      .def("foot_before_step", &FootstepPlan::foot_before_step);
+}

@@ -1,0 +1,27 @@
+// legmotion._core: one expose_<stem>.cpp per concept, named like the header it binds.
+#include <nanobind/nanobind.h>
+
+namespace nb = nanobind;
+
+void expose_common(nb::module_& m);
+void expose_footstep_plan(nb::module_& m);
+void expose_robot_model(nb::module_& m);
+void expose_convex_polygon(nb::module_& m);
+void expose_swing_trajectory(nb::module_& m);
+void expose_landing_modifier(nb::module_& m);
+void expose_cog_generator(nb::module_& m);
+void expose_leg_qp(nb::module_& m);
+void expose_pattern_generator(nb::module_& m);
+
+NB_MODULE(_core, m) {
+  m.doc() = "legmotion C++ core";
+  expose_common(m);
+  expose_footstep_plan(m);
+  expose_robot_model(m);
+  expose_convex_polygon(m);
+  expose_swing_trajectory(m);
+  expose_landing_modifier(m);
+  expose_cog_generator(m);
+  expose_leg_qp(m);
+  expose_pattern_generator(m);
+}

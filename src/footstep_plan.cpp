@@ -1,0 +1,117 @@
+#include "legmotion/footstep_plan.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace legmotion {
+
+namespace {
+void require_finite(double v, const std::string& field) {
+  if (!std::isfinite(v)) throw InvalidArgument(field, "must be a finite number");
+}
+void require_positive(double v, const std::string& field) {
+  require_finite(v, field);
+  if (v <= 0.0) throw InvalidArgument(field, "must be positive");
+}
+void require_pose(const Pose2& p, const std::string& field) {
+  require_finite(p.x, field + ".x");
+  require_finite(p.y, field + ".y");
+  require_finite(p.yaw, field + ".yaw");
+}
+}  // namespace
+
+FootstepPlan::FootstepPlan(const Pose2& start_left, const Pose2& start_right,
+                           double initial_double_support, double final_double_support)
+    : initial_ds_(initial_double_support), final_ds_(final_double_support) {
+  require_pose(start_left, "start.left");
+  require_pose(start_right, "start.right");
+  require_positive(initial_double_support, "initial_double_support");
+  require_positive(final_double_support, "final_double_support");
+  start_[0] = start_left;
+  start_[1] = start_right;
+}
+
+void FootstepPlan::push_back(const Footstep& step) {
+  const std::string f = "footsteps[" + std::to_string(steps_.size()) + "]";
+  require_pose(step.pose, f);
+  require_positive(step.single_support, f + ".single_support");
+  require_positive(step.double_support, f + ".double_support");
+  require_finite(step.step_height, f + ".step_height");
+  if (step.step_height < 0.0) throw InvalidArgument(f + ".step_height", "must be non-negative");
+  const double t0 = steps_.empty() ? initial_ds_
+                                   : starts_.back() + steps_.back().single_support +
+                                         steps_.back().double_support;
+  steps_.push_back(step);
+  starts_.push_back(t0);
+}
+
+void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
+  const std::string f = "footsteps[" + std::to_string(i) + "]";
+  if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
+  require_pose(pose, f);
+  steps_[i].pose = pose;
+}
+
+double FootstepPlan::end_time() const {
+  if (steps_.empty()) return initial_ds_ + final_ds_;
+  return landing_time(steps_.size() - 1) + steps_.back().double_support + final_ds_;
+}
+
+PhaseInfo FootstepPlan::phase_at(double t) const {
+  PhaseInfo p;
+  if (t < initial_ds_ || steps_.empty()) {
+    if (steps_.empty() && t >= initial_ds_) {
+      p.kind = PhaseInfo::Kind::FinalDouble;
+      p.step = 0;
+      p.t_start = initial_ds_;
+      p.t_end = initial_ds_ + final_ds_;
+      return p;
+    }
+    p.kind = PhaseInfo::Kind::InitialDouble;
+    p.step = -1;
+    p.t_start = 0.0;
+    p.t_end = initial_ds_;
+    return p;
+  }
+  // Binary search for the last step that started at or before t.
+  std::size_t lo = 0, hi = steps_.size();
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (starts_[mid] <= t) lo = mid; else hi = mid;
+  }
+  const double land = landing_time(lo);
+  const double ds_end = land + steps_[lo].double_support;
+  if (t < land) {
+    p.kind = PhaseInfo::Kind::Single;
+    p.step = static_cast<int>(lo);
+    p.t_start = starts_[lo];
+    p.t_end = land;
+  } else if (t < ds_end || lo + 1 < steps_.size()) {
+    p.kind = PhaseInfo::Kind::Double;
+    p.step = static_cast<int>(lo);
+    p.t_start = land;
+    p.t_end = ds_end;
+    if (t >= ds_end) {  // only reached through rounding at the boundary of the next step
+      p.kind = PhaseInfo::Kind::Single;
+      p.step = static_cast<int>(lo + 1);
+      p.t_start = starts_[lo + 1];
+      p.t_end = landing_time(lo + 1);
+    }
+  } else {
+    p.kind = PhaseInfo::Kind::FinalDouble;
+    p.step = static_cast<int>(steps_.size());
+    p.t_start = ds_end;
+    p.t_end = ds_end + final_ds_;
+  }
+  return p;
+}
+
+Pose2 FootstepPlan::foot_before_step(std::size_t i, Side s) const {
+  if (i > steps_.size()) i = steps_.size();
+  for (std::size_t k = i; k-- > 0;) {
+    if (steps_[k].side == s) return steps_[k].pose;
+  }
+  return start_[index(s)];
+}
+
+}  // namespace legmotion

@@ -15,11 +15,10 @@
 #include "legmotion/common.hpp"
 #include "legmotion/footstep_plan.hpp"
 #include "legmotion/model/robot_config.hpp"
+#include "legmotion/solver/leg_qp.hpp"
 
 namespace legmotion {
 
-enum class SwingPlanner;
-enum class QpStatus;
 class RobotModel;
 
 struct GeneratorSettings {
@@ -35,6 +34,10 @@ struct GeneratorSettings {
   double foot_margin = 0.03;         ///< [m] kept between soles
   /// A swing sole that ends farther than this from its landing pose fails the walk [m].
   double landing_tolerance = 0.005;
+  /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum
+  /// of Eq. (7) trades a small e against joint speed even when the landing is reachable, and
+  /// that part must not creep into the footprints (docs/pipeline.md).
+  double reach_deadband = 0.05;
   void validate() const;
 };
 
@@ -79,7 +82,7 @@ struct CycleOutput {
   Eigen::Vector3d swing_reference = Eigen::Vector3d::Zero();  ///< world, swing sole origin
   Eigen::Vector3d relaxation = Eigen::Vector3d::Zero();       ///< e of Eq. (9)/(12)
   double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]
-  QpStatus qp_status;
+  QpStatus qp_status = QpStatus::Ok;
   bool footprints_changed = false;
   StageTimes time_us;
 };
@@ -91,6 +94,8 @@ class PatternGenerator {
                    double initial_double_support = 1.0, double final_double_support = 1.0,
                    std::size_t max_footsteps = 4096);
   ~PatternGenerator();
+  PatternGenerator(PatternGenerator&&) noexcept;
+  PatternGenerator& operator=(PatternGenerator&&) noexcept;
 
   /// Appends a footstep (landing modification A applies at once). Not allowed after the walk
   /// has entered its final double support.
@@ -118,6 +123,7 @@ class PatternGenerator {
   int qp_inequalities() const;
 
  private:
+  void refresh_overlap(std::size_t i);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   GeneratorSettings settings_;

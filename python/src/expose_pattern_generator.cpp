@@ -1,5 +1,93 @@
+#include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include "legmotion/model/robot_model.hpp"
+#include "legmotion/pattern_generator.hpp"
 
 namespace nb = nanobind;
+using namespace legmotion;
 
-void expose_pattern_generator(nb::module_& m) { (void)m; }
+void expose_pattern_generator(nb::module_& m) {
+  nb::class_<GeneratorSettings>(m, "GeneratorSettings")
+      .def(nb::init<>())
+      .def_rw("control_period", &GeneratorSettings::control_period)
+      .def_rw("collision_avoidance", &GeneratorSettings::collision_avoidance)
+      .def_rw("joint_limits", &GeneratorSettings::joint_limits)
+      .def_rw("minkowski_planner", &GeneratorSettings::minkowski_planner)
+      .def_rw("landing_modification", &GeneratorSettings::landing_modification)
+      .def_rw("soft_waist_height", &GeneratorSettings::soft_waist_height)
+      .def_rw("safety_distance", &GeneratorSettings::safety_distance)
+      .def_rw("interaction_distance", &GeneratorSettings::interaction_distance)
+      .def_rw("damping", &GeneratorSettings::damping)
+      .def_rw("foot_margin", &GeneratorSettings::foot_margin)
+      .def_rw("landing_tolerance", &GeneratorSettings::landing_tolerance)
+      .def_rw("reach_deadband", &GeneratorSettings::reach_deadband)
+      .def("validate", &GeneratorSettings::validate);
+
+  nb::enum_<ChangeStatus>(m, "ChangeStatus")
+      .value("Applied", ChangeStatus::Applied)
+      .value("Frozen", ChangeStatus::Frozen)
+      .value("AlreadyLanded", ChangeStatus::AlreadyLanded);
+
+  nb::class_<RealizedFootstep>(m, "RealizedFootstep")
+      .def_ro("step", &RealizedFootstep::step)
+      .def_ro("side", &RealizedFootstep::side)
+      .def_ro("given", &RealizedFootstep::given)
+      .def_ro("realized", &RealizedFootstep::realized)
+      .def_ro("by_overlap", &RealizedFootstep::by_overlap)
+      .def_ro("by_reach", &RealizedFootstep::by_reach)
+      .def_ro("landed", &RealizedFootstep::landed);
+
+  nb::class_<StageTimes>(m, "StageTimes")
+      .def_ro("cog", &StageTimes::cog)
+      .def_ro("swing", &StageTimes::swing)
+      .def_ro("kinematics", &StageTimes::kinematics)
+      .def_ro("qp", &StageTimes::qp)
+      .def_ro("landing", &StageTimes::landing)
+      .def_ro("total", &StageTimes::total);
+
+  nb::class_<CycleOutput>(m, "CycleOutput")
+      .def_ro("t", &CycleOutput::t)
+      .def_ro("phase", &CycleOutput::phase)
+      .def_ro("support", &CycleOutput::support)
+      .def_ro("double_support", &CycleOutput::double_support)
+      .def_ro("q", &CycleOutput::q)
+      .def_ro("qdot", &CycleOutput::qdot)
+      .def_prop_ro("waist", [](const CycleOutput& o) { return Eigen::Matrix4d(o.waist.matrix()); })
+      .def_prop_ro("left_sole", [](const CycleOutput& o) { return Eigen::Matrix4d(o.sole[0].matrix()); })
+      .def_prop_ro("right_sole", [](const CycleOutput& o) { return Eigen::Matrix4d(o.sole[1].matrix()); })
+      .def_ro("cog", &CycleOutput::cog)
+      .def_ro("zmp_ref", &CycleOutput::zmp_ref)
+      .def_ro("zmp_plan", &CycleOutput::zmp_plan)
+      .def_ro("waist_reference", &CycleOutput::waist_reference)
+      .def_ro("swing_reference", &CycleOutput::swing_reference)
+      .def_ro("relaxation", &CycleOutput::relaxation)
+      .def_ro("min_distance", &CycleOutput::min_distance)
+      .def_prop_ro("qp_status", [](const CycleOutput& o) { return std::string(to_string(o.qp_status)); })
+      .def_ro("footprints_changed", &CycleOutput::footprints_changed)
+      .def_ro("time_us", &CycleOutput::time_us);
+
+  nb::class_<PatternGenerator>(m, "PatternGenerator",
+                               "The walking pattern generator of Fig. 2, one control cycle per step().")
+      .def(nb::init<const RobotConfig&, const GeneratorSettings&, const Pose2&, const Pose2&, double, double,
+                    std::size_t>(),
+           nb::arg("robot"), nb::arg("settings"), nb::arg("start_left"), nb::arg("start_right"),
+           nb::arg("initial_double_support") = 1.0, nb::arg("final_double_support") = 1.0,
+           nb::arg("max_footsteps") = 4096)
+      .def("add_footstep", &PatternGenerator::add_footstep, nb::arg("step"))
+      .def("change_footstep", &PatternGenerator::change_footstep, nb::arg("index"), nb::arg("landing"))
+      .def("step", &PatternGenerator::step, nb::rv_policy::reference_internal)
+      .def("output", &PatternGenerator::output, nb::rv_policy::reference_internal)
+      .def("finished", &PatternGenerator::finished)
+      .def("time", &PatternGenerator::time)
+      .def("failure", &PatternGenerator::failure)
+      .def("steps_completed", &PatternGenerator::steps_completed)
+      .def("footprints", &PatternGenerator::footprints)
+      .def("plan", &PatternGenerator::plan, nb::rv_policy::reference_internal)
+      .def("qp_variables", &PatternGenerator::qp_variables)
+      .def("qp_equalities", &PatternGenerator::qp_equalities)
+      .def("qp_inequalities", &PatternGenerator::qp_inequalities)
+      .def_prop_ro("settings", &PatternGenerator::settings);
+}

@@ -87,7 +87,6 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
   // series of the stable A~c) joins the last gain.
   const Vector4d tail = (Matrix4d::Identity() - Ac_.transpose()).partialPivLu().solve(X);
   Gp_(n_preview_ - 1) += Bt_.dot(tail) / s;
-  preview_gain_sum_ = Gp_.sum();
 
   window_.setZero(2, n_preview_ + 1);
   reset(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
@@ -96,7 +95,6 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
 void PreviewControl::reset(const Eigen::Vector2d& position, const Eigen::Vector2d& reference) {
   state_.setZero();
   state_.row(0) = position.transpose();
-  origin_ = position;
   error_sum_.setZero();
   input_.setZero();
   head_ = 0;
@@ -107,16 +105,12 @@ void PreviewControl::update(const Eigen::Vector2d& newest_reference) {
   const Eigen::Vector2d e = (C_ * state_).transpose() - window_.col(head_);
   error_sum_ += e;
 
-  // sum_{j=1..N} G_p(j) (p_{k+j} - origin) over the two contiguous parts of the ring.
+  // sum_{j=1..N} G_p(j) p_{k+j} over the two contiguous parts of the ring.
   const int n = n_preview_;
   const int m = n - head_;  // samples j = 1..m sit in slots head_+1 .. n
   Eigen::Vector2d preview = window_.middleCols(head_ + 1, m) * Gp_.head(m);
   if (head_ > 0) preview.noalias() += window_.leftCols(head_) * Gp_.tail(head_);
-  preview -= preview_gain_sum_ * origin_;
-
-  Eigen::Matrix<double, 3, 2> deviation = state_;
-  deviation.row(0) -= origin_.transpose();
-  input_ = -Gi_ * error_sum_ - (Gx_ * deviation).transpose() - preview;
+  input_ = -Gi_ * error_sum_ - (Gx_ * state_).transpose() - preview;
   state_ = A_ * state_ + B_ * input_.transpose();
 
   window_.col(head_) = newest_reference;

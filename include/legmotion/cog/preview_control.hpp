@@ -14,9 +14,11 @@
 //   G_i = (R + B~'PB~)^-1 B~'P I~,  G_x = (R + B~'PB~)^-1 B~'P F~,  G_p(1) = -G_i,
 //   G_p(j) = (R + B~'PB~)^-1 B~' X_{j-1},  X_1 = -A~c' P I~,  X_j = A~c' X_{j-1},
 //   A~c = A~ - B~ (R + B~'PB~)^-1 B~' P A~.
-// The summed law is the incremental optimum for a robot that started at rest at the origin; it is
-// applied in coordinates centred on the initial position, so that standing still anywhere in the
-// world is an equilibrium. x and y are independent and share the gains.
+// The reference is taken constant beyond the horizon: the tail sum_{j>N} G_p(j) (a geometric series
+// of the stable A~c) is added to G_p(N). Then G_x [1 0 0]' + sum_j G_p(j) = 0, so the law is
+// translation invariant: standing at rest anywhere, on a reference that stays there, is an
+// equilibrium (the truncated sum alone would push a robot that stands away from the origin).
+// x and y are independent and share the gains.
 #pragma once
 
 #include <Eigen/Core>
@@ -100,10 +102,8 @@ class PreviewControl {
   double Gi_ = 0.0;
   Eigen::RowVector3d Gx_;
   Eigen::VectorXd Gp_;
-  double preview_gain_sum_ = 0.0;
 
   AxesState state_ = AxesState::Zero();
-  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d error_sum_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d input_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2Xd window_;  ///< N + 1 samples, ring-indexed from head_

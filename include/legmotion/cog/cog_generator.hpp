@@ -1,0 +1,83 @@
+// The COG pattern generator of Fig. 2 (Section II): from the footprints, a COG trajectory and the
+// ZMP of its cart-table model, generated together and open to footprint changes at any cycle, and
+// the waist reference that the constraint solver tracks instead of the COG.
+//
+//   p_plan(t)      ZmpReference (the planned ZMP from the footprints)
+//   c_k, c'_k, c''_k  PreviewControl on p_plan sampled at k dt .. (k + N) dt
+//   zmp_ref_k = c_k - (z_c / g) c''_k,  c_z = z_c
+//   waist_k   = c_k + R_z(psi_k) o,      waist'_k = c'_k + psi'_k e_z x R_z(psi_k) o
+// where o is the waist offset from the COG in the initial posture (in the initial waist-yaw
+// frame; Section II: "a constant vector ... the offset vector between the waist and COG in the
+// initial posture") and psi the waist yaw: constant in double support, and in the single support
+// of step i a minimum-jerk move to the angular mean of the support yaw and the current landing
+// yaw, reached at the landing with zero rate and acceleration. Each cycle evaluates the quintic
+// that joins the current (psi, psi', psi'') to that target one period ahead, so a landing change
+// re-targets it without a jump in psi, psi' or psi''.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "legmotion/cog/preview_control.hpp"
+#include "legmotion/cog/zmp_reference.hpp"
+#include "legmotion/footstep_plan.hpp"
+
+namespace legmotion {
+
+struct CogState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< COG, world [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      ///< [m/s]
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< [m/s^2]
+  Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();   ///< cart-table ZMP of the COG above [m]
+  Eigen::Vector2d zmp_plan = Eigen::Vector2d::Zero();  ///< planned ZMP at this time [m]
+};
+
+struct WaistReference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< waist, world [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s]
+  double yaw = 0.0;       ///< [rad], continuous (not wrapped) along the walk
+  double yaw_rate = 0.0;  ///< [rad/s]
+};
+
+class CogGenerator {
+ public:
+  /// plan: owned by the caller, who may change landing poses and append footsteps at any cycle
+  /// (then call notify_plan_changed()). initial_com: COG at t = 0, at rest; its z must equal
+  /// settings.com_height. waist_offset: waist minus COG in the initial posture, in the frame of
+  /// initial_waist_yaw [rad]. Throws InvalidArgument naming the bad argument or setting.
+  CogGenerator(const FootstepPlan* plan, const CogSettings& settings,
+               const Eigen::Vector3d& initial_com, const Eigen::Vector3d& waist_offset,
+               double initial_waist_yaw);
+
+  /// Refreshes the whole preview window from the plan (O(N), allocation-free).
+  void notify_plan_changed();
+  /// Advances one control period (O(N), allocation-free).
+  void update();
+
+  double time() const { return static_cast<double>(cycle_) * settings_.control_period; }
+  long cycle() const { return cycle_; }
+  const CogState& state() const { return state_; }
+  const WaistReference& waist() const { return waist_; }
+  const CogSettings& settings() const { return settings_; }
+  const ZmpReference& zmp_reference() const { return zmp_; }
+  const PreviewControl& preview_control() const { return preview_; }
+
+ private:
+  double sample_time(long cycle) const {
+    return static_cast<double>(cycle) * settings_.control_period;
+  }
+  void update_yaw();
+  void refresh_outputs();
+
+  const FootstepPlan* plan_;
+  CogSettings settings_;
+  ZmpReference zmp_;
+  PreviewControl preview_;
+  double com_z_;
+  Eigen::Vector3d waist_offset_;  ///< in the waist-yaw frame
+  long cycle_ = 0;
+  double yaw_ = 0.0, yaw_rate_ = 0.0, yaw_acc_ = 0.0;
+  CogState state_;
+  WaistReference waist_;
+};
+
+}  // namespace legmotion

@@ -1,0 +1,144 @@
+// Swing-leg reference generator of Section IV (Algorithm 1 with Algorithm 2).
+//
+// Horizontal (x, y): every cycle the shortest path from the target to the current landing
+// position around the forbidden region is recomputed and chosen by the outside half-line
+// (swing_path.hpp); the target advances along it by the fraction dt / (t_remain - t_offset) of
+// its length, so it moves at constant speed and reaches the landing t_offset before touch-down;
+// the reference pursues it by the minimum-jerk law (Algorithm 2, hoff_arbib.hpp) with horizon
+// t_offset, then, once t_remain <= t_offset, pursues the landing itself with horizon t_remain:
+//   t_remain > t_offset:  target <- Divide(path, dt / (t_remain - t_offset)); HoffArbib(t_offset)
+//   otherwise:            target <- landing;                                HoffArbib(t_remain)
+// Vertical: z = 64 h s^3 (1 - s)^3 with s the single-support phase (zero velocity and
+// acceleration at lift-off and touch-down, peak h at s = 1/2).
+// Yaw: minimum-jerk (Algorithm 2, horizon t_remain) from the lift-off yaw to the landing yaw,
+// re-targeted when the landing changes; the goal is the landing yaw + 2 pi k nearest the
+// current yaw (k = 0 unless the turn exceeds pi).
+// At the last period the reference is exactly the landing pose with zero velocity.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "legmotion/common.hpp"
+#include "legmotion/geometry/convex_polygon.hpp"
+#include "legmotion/swing/hoff_arbib.hpp"
+#include "legmotion/swing/swing_path.hpp"
+
+namespace legmotion {
+
+enum class SwingPlanner {
+  Minkowski,  ///< shortest path around the forbidden region (Section IV)
+  Straight    ///< straight segment to the landing (the conventional generator)
+};
+
+struct SwingSettings {
+  double control_period = 0.005;  ///< dt [s]
+  /// t_offset = t_offset_ratio * single support: the delay with which the reference pursues the
+  /// target (0.7 s single support: 0.105 s, 21 periods). Larger: smoother but larger corner
+  /// cutting into the forbidden region; smaller: larger accelerations.
+  double t_offset_ratio = 0.15;
+  /// Landing changes are refused once t_remain <= freeze_window_ratio * single support; must be
+  /// >= t_offset_ratio so the final approach (horizon t_remain -> dt) never sees a new goal.
+  double freeze_window_ratio = 0.2;
+  double foot_margin = 0.03;  ///< gap kept between the soles [m] (Section V-C: 3 cm)
+  SwingPlanner planner = SwingPlanner::Minkowski;
+
+  /// Throws InvalidArgument naming the field.
+  void validate() const;
+};
+
+/// Reference of the swing sole origin, world frame.
+struct SwingReference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  double yaw_rate = 0.0;
+  double yaw_acc = 0.0;
+};
+
+class SwingTrajectory {
+ public:
+  /// `sole_polygon` is the sole outline in the sole frame (both feet share it). Validates the
+  /// settings.
+  SwingTrajectory(const ConvexPolygon& sole_polygon, const SwingSettings& settings = {});
+
+  /// Starts a swing: the swing sole lifts off from `start` (its current world pose, on the
+  /// ground), around the support sole `support` (world), toward `landing`, lasting `duration` [s]
+  /// (rounded to whole control periods, at least one), lifting to `step_height`. Throws
+  /// InvalidArgument("duration" / "step_height", ...) when invalid.
+  void start(Side swing_side, const Pose2& support, const Pose2& start, const Pose2& landing,
+             double duration, double step_height);
+
+  /// Changes the landing pose mid-swing. Returns false (and changes nothing) inside the freeze
+  /// window or when no swing is running.
+  bool set_landing(const Pose2& landing);
+  /// True inside the freeze window, after touch-down and before the first start().
+  bool frozen() const;
+
+  /// Advances one control period and returns the reference at the new time. At the last period
+  /// of the swing the reference equals the landing pose exactly (on the ground, zero velocity);
+  /// afterwards it stays there.
+  const SwingReference& update();
+
+  /// Time to touch-down [s].
+  double remaining() const;
+  /// Elapsed fraction of the single support, in [0, 1].
+  double phase() const;
+  bool active() const { return active_; }
+  bool finished() const { return active_ && done_ >= total_; }
+
+  const SwingReference& reference() const { return reference_; }
+  const SwingSettings& settings() const { return settings_; }
+  const ConvexPolygon& sole_polygon() const { return sole_; }
+  Side swing_side() const { return swing_side_; }
+  const Pose2& support() const { return support_; }
+  const Pose2& landing() const { return landing_; }
+  double duration() const { return total_ * settings_.control_period; }
+  double t_offset() const { return offset_ * settings_.control_period; }
+  double freeze_window() const { return freeze_ * settings_.control_period; }
+
+  // Inspection (figures, tests).
+  /// Forbidden region of the swing sole origin (support grown by the margin, swing sole at the
+  /// landing yaw).
+  const ConvexPolygon& forbidden_region() const { return region_; }
+  const Eigen::Vector2d& half_line_origin() const { return half_line_origin_; }
+  const Eigen::Vector2d& half_line_direction() const { return half_line_direction_; }
+  /// Candidate paths from the target to the landing (0: counter-clockwise, 1: clockwise around
+  /// the region), as last computed (start, set_landing, update).
+  const SwingPath& candidate_path(int i) const { return paths_[i & 1]; }
+  const SwingPath& chosen_path() const { return paths_[chosen_]; }
+  int chosen_index() const { return chosen_; }
+  /// The point pursued by the last update (horizontal).
+  const Eigen::Vector2d& target() const { return target_; }
+  /// Horizon T of the last horizontal Hoff-Arbib step (t_offset or t_remain).
+  double horizon() const { return horizon_; }
+
+ private:
+  void plan_paths();
+
+  ConvexPolygon sole_;
+  SwingSettings settings_;
+  Side swing_side_ = Side::Right;
+  Pose2 support_;
+  Pose2 landing_;
+  double step_height_ = 0.0;
+  int total_ = 0;    // periods of the swing
+  int done_ = 0;     // periods elapsed
+  int offset_ = 1;   // t_offset in periods
+  int freeze_ = 1;   // freeze window in periods
+  bool active_ = false;
+
+  HoffArbibState x_, y_, yaw_;
+  double yaw_goal_ = 0.0;
+  Eigen::Vector2d target_ = Eigen::Vector2d::Zero();
+  double horizon_ = 0.0;
+
+  ConvexPolygon region_;
+  Eigen::Vector2d half_line_origin_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d half_line_direction_ = Eigen::Vector2d::UnitY();
+  SwingPath paths_[2];
+  int chosen_ = 0;
+  SwingReference reference_;
+};
+
+}  // namespace legmotion

@@ -1,0 +1,557 @@
+"""Scenario files: a robot, an initial stance, footsteps and reactive changes to them.
+
+The format is specified in ``shared/spec/scenario-format.md``; this module accepts every file
+written to that page and refuses anything else *before anything runs*, with a one-line
+:class:`ScenarioError` whose message starts with the path of the offending key::
+
+    footsteps[3].y: must be a finite number, got .nan (line 14)
+
+Timeline (seconds from the start of the walk)::
+
+    initial_double_support | SS_0 DS_0 | SS_1 DS_1 | ... | SS_{n-1} DS_{n-1} | final_double_support
+
+Footstep ``i`` swings during ``SS_i`` and lands at its end. Meaning of a repeated side: the page
+lets the project define it; this project does not, so consecutive footsteps must alternate.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Tuple
+
+import yaml
+
+__all__ = [
+    "ScenarioError",
+    "Scenario",
+    "StepSpec",
+    "EventSpec",
+    "StanceSpec",
+    "TimingSpec",
+    "GeneratorOptions",
+    "load_scenario",
+    "parse_scenario",
+]
+
+SIDES = ("left", "right")
+SWING_PLANNERS = ("minkowski", "straight")
+MAX_FOOTSTEPS = 4096
+# Sums of durations are compared with event times; allow for their rounding.
+_TIME_TOLERANCE = 1e-9
+_ROBOT_FILE_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+class ScenarioError(ValueError):
+    """An invalid scenario file.
+
+    ``key_path`` is the path of the offending key (``footsteps[3].y``), ``None`` for errors that
+    belong to no key (unreadable file, YAML syntax error); ``line`` is the 1-based line in the
+    file when known. ``str(error)`` is the one-line message.
+    """
+
+    def __init__(self, key_path: Optional[str], reason: str, line: Optional[int] = None):
+        self.key_path = key_path
+        self.reason = reason
+        self.line = line
+        where = f" (line {line})" if line is not None and key_path is not None else ""
+        head = f"{key_path}: " if key_path is not None else ""
+        super().__init__(f"{head}{reason}{where}")
+
+    @property
+    def key(self) -> Optional[str]:
+        return self.key_path
+
+
+# ---------------------------------------------------------------------------------------------
+# Result types
+
+
+@dataclass(frozen=True)
+class TimingSpec:
+    single_support: float = 0.7  # [s]
+    double_support: float = 0.1  # [s]
+    step_height: float = 0.07  # [m]
+
+
+@dataclass(frozen=True)
+class StanceSpec:
+    """A sole pose on the ground: position [m], yaw [deg]."""
+
+    x: float
+    y: float
+    yaw_deg: float = 0.0
+
+    @property
+    def yaw(self) -> float:
+        """Yaw [rad]."""
+        return math.radians(self.yaw_deg)
+
+
+@dataclass(frozen=True)
+class StepSpec:
+    """One footstep with its timing resolved (per-step override or ``timing`` default)."""
+
+    index: int
+    side: str  # "left" or "right": the foot that swings and lands
+    x: float
+    y: float
+    yaw_deg: float
+    single_support: float
+    double_support: float
+    step_height: float
+
+    @property
+    def yaw(self) -> float:
+        """Yaw [rad]."""
+        return math.radians(self.yaw_deg)
+
+
+@dataclass(frozen=True)
+class EventSpec:
+    """A reactive change of footstep ``step``'s landing pose, applied at the first cycle whose
+    time >= ``time``. ``order`` is its position in the file (ties in time keep file order)."""
+
+    time: float
+    step: int
+    x: float
+    y: float
+    yaw_deg: float
+    order: int
+
+    @property
+    def yaw(self) -> float:
+        """Yaw [rad]."""
+        return math.radians(self.yaw_deg)
+
+
+@dataclass(frozen=True)
+class GeneratorOptions:
+    collision_avoidance: bool = True
+    joint_limits: bool = True
+    swing_planner: str = "minkowski"
+    landing_modification: bool = True
+    soft_waist_height: bool = False
+    safety_distance: float = 0.03  # d_s [m]
+    interaction_distance: float = 0.2  # d_i [m]
+    damping: float = 1.5  # xi [m/s]
+    foot_margin: float = 0.03  # [m]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    #: What to pass to ``robot_config.load_robot_config``: a bundled robot name, or the absolute
+    #: path of a robot config file (the file's ``robot`` resolved against the scenario's folder).
+    robot: str
+    control_period: float
+    timing: TimingSpec
+    initial_double_support: float
+    final_double_support: float
+    #: ``{"left": StanceSpec, "right": StanceSpec}``, or ``None`` for the robot's nominal stance.
+    start: Optional[Dict[str, StanceSpec]]
+    footsteps: Tuple[StepSpec, ...]
+    #: Sorted by time (stable: equal times keep file order).
+    events: Tuple[EventSpec, ...]
+    generator: GeneratorOptions
+    #: The file the scenario was read from (absolute), ``None`` when parsed from memory.
+    source: Optional[str] = None
+    #: ``robot`` exactly as written in the file.
+    robot_given: str = ""
+
+    def step_start(self, i: int) -> float:
+        """Start of footstep i's single support [s]."""
+        t = self.initial_double_support
+        for s in self.footsteps[:i]:
+            t += s.single_support + s.double_support
+        return t
+
+    def landing_time(self, i: int) -> float:
+        """End of footstep i's single support [s]."""
+        return self.step_start(i) + self.footsteps[i].single_support
+
+    @property
+    def end_time(self) -> float:
+        """End of the whole walk (end of the final double support) [s]."""
+        return self.step_start(len(self.footsteps)) + self.final_double_support
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Plain data (JSON-serialisable), for reports."""
+        return dataclasses.asdict(self)
+
+
+# ---------------------------------------------------------------------------------------------
+# YAML loading with line numbers and duplicate-key detection
+
+
+class _Map(dict):
+    """A YAML mapping that remembers the line of each key and any duplicated key."""
+
+    def __init__(self):
+        super().__init__()
+        self.line: Optional[int] = None
+        self.key_lines: Dict[Any, int] = {}
+        self.duplicates: List[Any] = []
+
+
+class _Seq(list):
+    """A YAML sequence that remembers the line of each item."""
+
+    def __init__(self):
+        super().__init__()
+        self.line: Optional[int] = None
+        self.item_lines: List[int] = []
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+# YAML 1.2 floats without a dot (1e-3), which PyYAML's YAML 1.1 resolver leaves as strings.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _construct_map(loader: _Loader, node: yaml.MappingNode):
+    data = _Map()
+    yield data
+    data.line = node.start_mark.line + 1
+    loader.flatten_mapping(node)
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            hash(key)
+        except TypeError:
+            key = str(key)
+        value = loader.construct_object(value_node, deep=True)
+        if key in data:
+            data.duplicates.append(key)
+        data[key] = value
+        data.key_lines[key] = key_node.start_mark.line + 1
+
+
+def _construct_seq(loader: _Loader, node: yaml.SequenceNode):
+    data = _Seq()
+    yield data
+    data.line = node.start_mark.line + 1
+    for item in node.value:
+        data.append(loader.construct_object(item, deep=True))
+        data.item_lines.append(item.start_mark.line + 1)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:map", _construct_map)
+_Loader.add_constructor("tag:yaml.org,2002:seq", _construct_seq)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _load_yaml(text: str) -> Any:
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 (SafeLoader subclass)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        problem = _one_line(e.problem or e.context or "invalid YAML")
+        if e.context and e.problem:
+            problem = f"{problem} ({_one_line(e.context)})"
+        if mark is not None:
+            line = mark.line + 1
+            raise ScenarioError(
+                None, f"line {line}, column {mark.column + 1}: YAML syntax error: {problem}", line
+            ) from None
+        raise ScenarioError(None, f"YAML syntax error: {problem}") from None
+    except yaml.YAMLError as e:
+        raise ScenarioError(None, f"YAML error: {_one_line(e)}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# Validation helpers
+
+
+def _join(path: str, key: Any) -> str:
+    return f"{path}.{key}" if path else str(key)
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, float):
+        if math.isnan(value):
+            return ".nan"
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"
+    if isinstance(value, (dict, list)):
+        return "a mapping" if isinstance(value, dict) else "a list"
+    if value is None:
+        return "nothing (null)"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+class _Node:
+    """A mapping being validated: knows its key path and the lines of its keys."""
+
+    def __init__(self, data: Any, path: str, line: Optional[int], allowed: Tuple[str, ...],
+                 what: str = "a mapping"):
+        if data is None:
+            data = _Map()
+        if not isinstance(data, dict):
+            raise ScenarioError(path or "scenario", f"must be {what}, got {_show(data)}", line)
+        self.data = data
+        self.path = path
+        self.line = getattr(data, "line", None) or line
+        for key in getattr(data, "duplicates", []):
+            raise ScenarioError(_join(path, key), "duplicate key", self.key_line(key))
+        for key in data:
+            if key not in allowed:
+                hint = difflib.get_close_matches(str(key), allowed, n=1)
+                more = (f"; did you mean {hint[0]}?" if hint
+                        else f" (expected one of {', '.join(allowed)})")
+                raise self.err(key, f"unknown key{more}")
+
+    def key_line(self, key: Any) -> Optional[int]:
+        lines = getattr(self.data, "key_lines", {})
+        return lines.get(key, self.line)
+
+    def has(self, key: str) -> bool:
+        return key in self.data and self.data[key] is not None
+
+    def err(self, key: str, reason: str) -> ScenarioError:
+        return ScenarioError(_join(self.path, key), reason, self.key_line(key))
+
+    def raw(self, key: str, default: Any = None, required: bool = False) -> Any:
+        if key not in self.data or self.data[key] is None:
+            if required:
+                raise ScenarioError(_join(self.path, key), "missing (required)", self.line)
+            return default
+        return self.data[key]
+
+    def number(self, key: str, default: Optional[float] = None, required: bool = False) -> float:
+        value = self.raw(key, default, required)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.err(key, f"must be a number, got {_show(value)}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.err(key, f"must be a finite number, got {_show(value)}")
+        return value
+
+    def integer(self, key: str, required: bool = False) -> int:
+        value = self.raw(key, None, required)
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+                return int(value)
+            raise self.err(key, f"must be an integer, got {_show(value)}")
+        return value
+
+    def boolean(self, key: str, default: bool) -> bool:
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise self.err(key, f"must be true or false, got {_show(value)}")
+        return value
+
+    def choice(self, key: str, choices: Tuple[str, ...], default: Optional[str] = None,
+               required: bool = False) -> str:
+        value = self.raw(key, default, required)
+        if not isinstance(value, str) or value not in choices:
+            raise self.err(key, f"must be {' or '.join(choices)}, got {_show(value)}")
+        return value
+
+    def text(self, key: str, default: Optional[str] = None, required: bool = False) -> str:
+        value = self.raw(key, default, required)
+        if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+            raise self.err(key, f"must be text, got {_show(value)}")
+        return str(value)
+
+    def child(self, key: str, allowed: Tuple[str, ...], required: bool = False) -> "_Node":
+        value = self.raw(key, None, required)
+        return _Node(value, _join(self.path, key), self.key_line(key), allowed)
+
+    def items(self, key: str, required: bool = False) -> List[Tuple[Any, str, Optional[int]]]:
+        """The items of a list value with their key paths and lines."""
+        value = self.raw(key, None, required)
+        if value is None:
+            return []
+        if not isinstance(value, list):
+            raise self.err(key, f"must be a list, got {_show(value)}")
+        lines = getattr(value, "item_lines", [])
+        base = _join(self.path, key)
+        return [(item, f"{base}[{i}]", lines[i] if i < len(lines) else self.key_line(key))
+                for i, item in enumerate(value)]
+
+
+def _positive_duration(node: _Node, key: str, default: float, control_period: float) -> float:
+    value = node.number(key, default)
+    if value <= 0.0:
+        raise node.err(key, f"must be positive, got {value!r} s")
+    if value < control_period:
+        raise node.err(key, f"must be at least one control period ({control_period!r} s), got {value!r} s")
+    return value
+
+
+def _height(node: _Node, key: str, default: float) -> float:
+    value = node.number(key, default)
+    if value < 0.0:
+        raise node.err(key, f"must be non-negative, got {value!r} m")
+    return value
+
+
+# ---------------------------------------------------------------------------------------------
+# The format
+
+
+def _parse_timing(node: _Node, control_period: float, defaults: TimingSpec) -> TimingSpec:
+    return TimingSpec(
+        single_support=_positive_duration(node, "single_support", defaults.single_support, control_period),
+        double_support=_positive_duration(node, "double_support", defaults.double_support, control_period),
+        step_height=_height(node, "step_height", defaults.step_height),
+    )
+
+
+def _parse_pose(node: _Node) -> Tuple[float, float, float]:
+    return (node.number("x", required=True), node.number("y", required=True),
+            node.number("yaw_deg", 0.0))
+
+
+def _parse_generator(node: _Node) -> GeneratorOptions:
+    d = GeneratorOptions()
+    opts = GeneratorOptions(
+        collision_avoidance=node.boolean("collision_avoidance", d.collision_avoidance),
+        joint_limits=node.boolean("joint_limits", d.joint_limits),
+        swing_planner=node.choice("swing_planner", SWING_PLANNERS, d.swing_planner),
+        landing_modification=node.boolean("landing_modification", d.landing_modification),
+        soft_waist_height=node.boolean("soft_waist_height", d.soft_waist_height),
+        safety_distance=node.number("safety_distance", d.safety_distance),
+        interaction_distance=node.number("interaction_distance", d.interaction_distance),
+        damping=node.number("damping", d.damping),
+        foot_margin=node.number("foot_margin", d.foot_margin),
+    )
+    if opts.safety_distance < 0.0:
+        raise node.err("safety_distance", f"must be non-negative, got {opts.safety_distance!r} m")
+    if opts.interaction_distance <= opts.safety_distance:
+        raise node.err("interaction_distance",
+                       f"must be greater than safety_distance ({opts.safety_distance!r} m), "
+                       f"got {opts.interaction_distance!r} m")
+    if opts.damping <= 0.0:
+        raise node.err("damping", f"must be positive, got {opts.damping!r} m/s")
+    if opts.foot_margin < 0.0:
+        raise node.err("foot_margin", f"must be non-negative, got {opts.foot_margin!r} m")
+    return opts
+
+
+def _resolve_robot(node: _Node, base_dir: Optional[str]) -> Tuple[str, str]:
+    given = node.text("robot", required=True).strip()
+    if not given:
+        raise node.err("robot", "must name a bundled robot or a robot config file, got ''")
+    looks_like_path = ("/" in given or os.sep in given or given.lower().endswith(_ROBOT_FILE_SUFFIXES))
+    if not looks_like_path:
+        return given, given
+    path = os.path.expanduser(given)
+    if not os.path.isabs(path):
+        path = os.path.join(base_dir or os.getcwd(), path)
+    path = os.path.abspath(path)
+    if not os.path.isfile(path):
+        raise node.err("robot", f"no such robot config file: {path}")
+    return path, given
+
+
+_TOP_KEYS = ("name", "robot", "control_period", "timing", "initial_double_support",
+             "final_double_support", "start", "footsteps", "events", "generator")
+_TIMING_KEYS = ("single_support", "double_support", "step_height")
+_POSE_KEYS = ("x", "y", "yaw_deg")
+_STEP_KEYS = ("side",) + _POSE_KEYS + _TIMING_KEYS
+_EVENT_KEYS = ("time", "step") + _POSE_KEYS
+_GENERATOR_KEYS = tuple(f.name for f in dataclasses.fields(GeneratorOptions))
+
+
+def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[str] = None,
+                   default_name: str = "scenario") -> Scenario:
+    """Validates already-loaded YAML data (or the text of a file) and returns the Scenario.
+
+    ``base_dir`` is the folder a relative ``robot`` path is resolved against (default: the
+    current directory). Raises :class:`ScenarioError`.
+    """
+    if isinstance(data, str):
+        data = _load_yaml(data)
+    if data is None:
+        raise ScenarioError("scenario", "the file is empty; expected keys robot and footsteps at least", 1)
+    root = _Node(data, "", 1, _TOP_KEYS, "a mapping of scenario keys")
+
+    name = root.text("name", default_name)
+    robot, robot_given = _resolve_robot(root, base_dir)
+
+    control_period = root.number("control_period", 0.005)
+    if control_period <= 0.0:
+        raise root.err("control_period", f"must be positive, got {control_period!r} s")
+
+    timing = _parse_timing(root.child("timing", _TIMING_KEYS), control_period, TimingSpec())
+    initial_ds = _positive_duration(root, "initial_double_support", 1.0, control_period)
+    final_ds = _positive_duration(root, "final_double_support", 1.0, control_period)
+
+    start = None
+    if root.has("start"):
+        start_node = root.child("start", SIDES)
+        start = {}
+        for side in SIDES:
+            foot = start_node.child(side, _POSE_KEYS, required=True)
+            start[side] = StanceSpec(*_parse_pose(foot))
+
+    steps: List[StepSpec] = []
+    items = root.items("footsteps", required=True)
+    if not items:
+        raise root.err("footsteps", "must list at least one footstep")
+    if len(items) > MAX_FOOTSTEPS:
+        raise root.err("footsteps", f"at most {MAX_FOOTSTEPS} footsteps, got {len(items)}")
+    for i, (item, path, line) in enumerate(items):
+        node = _Node(item, path, line, _STEP_KEYS)
+        side = node.choice("side", SIDES, required=True)
+        x, y, yaw_deg = _parse_pose(node)
+        own = _parse_timing(node, control_period, timing)
+        if steps and side == steps[-1].side:
+            raise node.err("side", f"repeats the side of footsteps[{i - 1}] ({side}); "
+                                   "consecutive footsteps must alternate sides")
+        steps.append(StepSpec(i, side, x, y, yaw_deg, own.single_support, own.double_support,
+                              own.step_height))
+
+    generator = _parse_generator(root.child("generator", _GENERATOR_KEYS))
+
+    scenario = Scenario(name=name, robot=robot, control_period=control_period, timing=timing,
+                        initial_double_support=initial_ds, final_double_support=final_ds,
+                        start=start, footsteps=tuple(steps), events=(), generator=generator,
+                        source=source, robot_given=robot_given)
+
+    events: List[EventSpec] = []
+    end = scenario.end_time
+    for k, (item, path, line) in enumerate(root.items("events")):
+        node = _Node(item, path, line, _EVENT_KEYS)
+        time = node.number("time", required=True)
+        if time < 0.0:
+            raise node.err("time", f"must be non-negative, got {time!r} s")
+        if time > end + _TIME_TOLERANCE:
+            raise node.err("time", f"is after the end of the walk ({end!r} s), got {time!r} s")
+        step = node.integer("step", required=True)
+        if not 0 <= step < len(steps):
+            raise node.err("step", f"no footstep {step}: footsteps has indices 0..{len(steps) - 1}")
+        x, y, yaw_deg = _parse_pose(node)
+        events.append(EventSpec(time, step, x, y, yaw_deg, k))
+    events.sort(key=lambda e: (e.time, e.order))
+
+    return dataclasses.replace(scenario, events=tuple(events))
+
+
+def load_scenario(path: str) -> Scenario:
+    """Reads and validates a scenario file. Raises :class:`ScenarioError` (one-line message)."""
+    path = os.path.abspath(os.fspath(path))
+    try:
+        with open(path, "r", encoding="utf-8") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else _one_line(e)
+        raise ScenarioError(None, f"{path}: cannot read the scenario: {reason}") from None
+    stem = os.path.splitext(os.path.basename(path))[0]
+    return parse_scenario(_load_yaml(text), base_dir=os.path.dirname(path), source=path,
+                          default_name=stem)

@@ -1,0 +1,69 @@
+#include "legmotion/cog/zmp_reference.hpp"
+
+#include <algorithm>
+
+namespace legmotion {
+
+namespace {
+Eigen::Vector2d position(const Pose2& p) { return Eigen::Vector2d(p.x, p.y); }
+
+Eigen::Vector2d transfer(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double t, double t_a,
+                         double t_b) {
+  return a + ZmpReference::transfer_profile((t - t_a) / (t_b - t_a)) * (b - a);
+}
+}  // namespace
+
+ZmpReference::ZmpReference(const FootstepPlan* plan) : plan_(plan) {
+  if (plan == nullptr) throw InvalidArgument("plan", "must not be null");
+}
+
+double ZmpReference::transfer_profile(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+}
+
+Eigen::Vector2d ZmpReference::start_center() const {
+  return 0.5 * (position(plan_->start(Side::Left)) + position(plan_->start(Side::Right)));
+}
+
+Eigen::Vector2d ZmpReference::final_center() const {
+  const std::size_t n = plan_->size();
+  return 0.5 * (position(plan_->foot_before_step(n, Side::Left)) +
+                position(plan_->foot_before_step(n, Side::Right)));
+}
+
+Eigen::Vector2d ZmpReference::support_position(std::size_t i) const {
+  return position(plan_->foot_before_step(i, other((*plan_)[i].side)));
+}
+
+Eigen::Vector2d ZmpReference::at(double t) const {
+  const FootstepPlan& plan = *plan_;
+  if (plan.empty()) return start_center();
+  const std::size_t n = plan.size();
+  const PhaseInfo ph = plan.phase_at(t);
+  switch (ph.kind) {
+    case PhaseInfo::Kind::InitialDouble: {
+      const double t_half = 0.5 * ph.t_end;
+      if (t < t_half) return start_center();
+      return transfer(start_center(), support_position(0), t, t_half, ph.t_end);
+    }
+    case PhaseInfo::Kind::Single:
+      return support_position(static_cast<std::size_t>(ph.step));
+    case PhaseInfo::Kind::Double: {
+      const std::size_t i = static_cast<std::size_t>(ph.step);
+      if (i + 1 < n) return transfer(support_position(i), support_position(i + 1), t, ph.t_start,
+                                     ph.t_end);
+      return transfer(support_position(i), final_center(), t, ph.t_start,
+                      ph.t_end + 0.5 * plan.final_double_support());
+    }
+    case PhaseInfo::Kind::FinalDouble: {
+      const double t_land = plan.landing_time(n - 1);
+      const double t_settle = ph.t_start + 0.5 * plan.final_double_support();
+      if (t >= t_settle) return final_center();
+      return transfer(support_position(n - 1), final_center(), t, t_land, t_settle);
+    }
+  }
+  return final_center();
+}
+
+}  // namespace legmotion

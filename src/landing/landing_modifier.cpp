@@ -1,0 +1,54 @@
+#include "legmotion/landing/landing_modifier.hpp"
+
+#include <cmath>
+
+#include "legmotion/swing/swing_path.hpp"
+
+namespace legmotion {
+
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
+                              const ConvexPolygon& sole_polygon, double foot_margin) {
+  OverlapResult result;
+  result.landing = landing;
+  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, sole_polygon, foot_margin);
+  const Eigen::Vector2d origin(landing.x, landing.y);
+  if (!region.contains(origin)) return result;
+
+  const Eigen::Vector2d closest = region.closest_boundary_point(origin);
+  const Eigen::Vector2d to_boundary = closest - origin;
+  const double depth = to_boundary.norm();
+  // On the boundary the direction is the outward normal of the edge the origin lies on.
+  const Eigen::Vector2d outward = depth > 1e-12 ? Eigen::Vector2d(to_boundary / depth)
+                                                : region.edge_normal(region.closest_edge(origin));
+  result.modified = true;
+  result.translation = to_boundary + kOverlapEpsilon * outward;
+  result.landing.x += result.translation.x();
+  result.landing.y += result.translation.y();
+  return result;
+}
+
+Pose2 apply_relaxation_feedback(const Pose2& landing, double support_yaw,
+                                const Eigen::Vector2d& e_xy, double dt) {
+  const double c = std::cos(support_yaw), s = std::sin(support_yaw);
+  Pose2 out = landing;
+  out.x -= (c * e_xy.x() - s * e_xy.y()) * dt;
+  out.y -= (s * e_xy.x() + c * e_xy.y()) * dt;
+  return out;
+}
+
+std::size_t resolve_plan_overlaps(FootstepPlan& plan, const ConvexPolygon& sole_polygon,
+                                  double foot_margin) {
+  std::size_t modified = 0;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const Footstep& step = plan[i];
+    const Pose2 support = plan.foot_before_step(i, other(step.side));
+    const OverlapResult r = resolve_overlap(support, step.pose, sole_polygon, foot_margin);
+    if (r.modified) {
+      plan.set_landing(i, r.landing);
+      ++modified;
+    }
+  }
+  return modified;
+}
+
+}  // namespace legmotion

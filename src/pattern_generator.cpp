@@ -1,0 +1,421 @@
+// Fig. 2 wired one control cycle at a time (see pattern_generator.hpp and docs/pipeline.md).
+#include "legmotion/pattern_generator.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "legmotion/cog/cog_generator.hpp"
+#include "legmotion/geometry/convex_polygon.hpp"
+#include "legmotion/landing/landing_modifier.hpp"
+#include "legmotion/model/robot_model.hpp"
+#include "legmotion/swing/swing_trajectory.hpp"
+
+namespace legmotion {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double elapsed_us(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+Eigen::Isometry3d ground_pose(const Pose2& p, double z = 0.0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p.x, p.y, z);
+  return T;
+}
+
+Pose2 to_pose2(const Eigen::Isometry3d& T) {
+  return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+}
+
+bool same_pose(const Pose2& a, const Pose2& b) {
+  return std::abs(a.x - b.x) < 1e-9 && std::abs(a.y - b.y) < 1e-9 && std::abs(wrap_angle(a.yaw - b.yaw)) < 1e-9;
+}
+
+// A world reference (pose + twist) seen from the fixed support sole S.
+TaskReference in_support(const Eigen::Isometry3d& S, const Eigen::Vector3d& p, double yaw,
+                         const Eigen::Vector3d& v, double yaw_rate) {
+  TaskReference r;
+  const Eigen::Matrix3d Rt = S.linear().transpose();
+  r.pose.linear() = Rt * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.pose.translation() = Rt * (p - S.translation());
+  r.velocity.head<3>() = Rt * v;
+  r.velocity.tail<3>() = Rt * Eigen::Vector3d(0.0, 0.0, yaw_rate);
+  return r;
+}
+
+}  // namespace
+
+void GeneratorSettings::validate() const {
+  auto positive = [](double v, const char* f) {
+    if (!std::isfinite(v) || v <= 0.0) throw InvalidArgument(f, "must be a positive finite number");
+  };
+  positive(control_period, "control_period");
+  positive(safety_distance, "safety_distance");
+  positive(interaction_distance, "interaction_distance");
+  positive(damping, "damping");
+  positive(landing_tolerance, "landing_tolerance");
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0) throw InvalidArgument("foot_margin", "must be non-negative");
+  if (!std::isfinite(reach_deadband) || reach_deadband < 0.0)
+    throw InvalidArgument("reach_deadband", "must be non-negative");
+  if (interaction_distance <= safety_distance)
+    throw InvalidArgument("interaction_distance", "must be larger than safety_distance");
+}
+
+const char* to_string(ChangeStatus s) {
+  switch (s) {
+    case ChangeStatus::Applied: return "applied";
+    case ChangeStatus::Frozen: return "frozen";
+    case ChangeStatus::AlreadyLanded: return "already_landed";
+  }
+  return "unknown";
+}
+
+struct PatternGenerator::Impl {
+  RobotModel model;
+  LegQp qp;
+  FootstepPlan plan;
+  ConvexPolygon sole;
+  SwingTrajectory swing;
+  std::unique_ptr<CogGenerator> cog;
+  LegKinematics kin;
+  LegQpInput qp_in;
+  double dt;
+  long cycle = 0;
+  Vector12 q;
+  Side support = Side::Left;           // frame of the QP (and of kin)
+  Eigen::Isometry3d support_world;     // world pose of that sole: fixed while it stands
+  Eigen::Isometry3d held_other;        // the other sole in the support frame, while it stands
+  int swinging = -1;                   // step being swung, -1 none
+  int landed = 0;                      // steps completed
+  bool failed = false;
+  bool done = false;
+
+  Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
+      : model(robot), qp(model, qs), sole(ConvexPolygon::from_points(robot.sole_polygon)), swing(sole, ss) {}
+
+  double time() const { return static_cast<double>(cycle) * dt; }
+};
+
+namespace {
+LegQpSettings qp_settings(const GeneratorSettings& s) {
+  LegQpSettings q;
+  q.control_period = s.control_period;
+  q.collision_avoidance = s.collision_avoidance;
+  q.joint_limits = s.joint_limits;
+  q.soft_waist_height = s.soft_waist_height;
+  q.safety_distance = s.safety_distance;
+  q.interaction_distance = s.interaction_distance;
+  q.damping = s.damping;
+  q.task_gain = 0.5 / s.control_period;
+  return q;
+}
+SwingSettings swing_settings(const GeneratorSettings& s) {
+  SwingSettings w;
+  w.control_period = s.control_period;
+  w.foot_margin = s.foot_margin;
+  w.planner = s.minkowski_planner ? SwingPlanner::Minkowski : SwingPlanner::Straight;
+  return w;
+}
+}  // namespace
+
+PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSettings& settings,
+                                   const Pose2& start_left, const Pose2& start_right,
+                                   double initial_double_support, double final_double_support,
+                                   std::size_t max_footsteps)
+    : settings_(settings) {
+  settings_.validate();
+  const LegQpSettings qs = qp_settings(settings_);
+  qs.validate();
+  const SwingSettings ss = swing_settings(settings_);
+  ss.validate();
+  impl_.reset(new Impl(robot, qs, ss));
+  Impl& I = *impl_;
+  I.dt = settings_.control_period;
+  I.plan = FootstepPlan(start_left, start_right, initial_double_support, final_double_support);
+  I.plan.reserve(max_footsteps);
+  footprints_.reserve(max_footsteps);
+  I.kin.resize(I.model.n_spheres());
+  I.q = robot.half_sitting;
+
+  // Settle the initial posture on the start stance: left sole at start_left, right sole at
+  // start_right, waist above the stance centre at the half-sitting height and offset.
+  I.support = Side::Left;
+  I.support_world = ground_pose(start_left);
+  I.model.compute(I.q, Side::Left, I.kin);
+  const Eigen::Isometry3d waist_hs = I.kin.waist_in_support;           // half-sitting, left frame
+  const Eigen::Isometry3d right_hs = I.kin.swing_sole_in_support;
+  const Eigen::Vector3d waist_from_mid = waist_hs.translation() - 0.5 * right_hs.translation();
+  const Eigen::Isometry3d right_target = I.support_world.inverse() * ground_pose(start_right);
+  const double mean_yaw = 0.5 * wrap_angle(start_right.yaw - start_left.yaw);
+  const Eigen::Matrix3d Rmid = Eigen::AngleAxisd(mean_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  TaskReference wref, fref;
+  wref.pose.linear() = Rmid;
+  wref.pose.translation() = 0.5 * right_target.translation() + Rmid * waist_from_mid;
+  fref.pose = right_target;
+  I.qp_in.kinematics = &I.kin;
+  I.qp_in.swing_relaxed = false;
+  I.qp_in.waist = wref;
+  I.qp_in.swing_sole = fref;
+  for (int it = 0; it < 4000; ++it) {
+    I.model.compute(I.q, Side::Left, I.kin);
+    const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
+                       (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
+                       (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
+                       (I.kin.waist_in_support.linear() - Rmid).norm();
+    if (err < 1e-10) break;
+    I.qp_in.q = I.q;
+    const LegQpResult& r = I.qp.solve(I.qp_in);
+    if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
+    I.q += r.qdot * I.dt;
+  }
+  I.model.compute(I.q, Side::Left, I.kin);
+  if ((I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() > 1e-4)
+    throw InvalidArgument("start", "the robot cannot stand on the start stance (the right sole stays " +
+                                       std::to_string((I.kin.swing_sole_in_support.translation() -
+                                                       right_target.translation()).norm()) +
+                                       " m away)");
+  I.held_other = I.kin.swing_sole_in_support;
+
+  // COG generator: starts at rest at the COG of the settled posture; the waist follows it with
+  // the constant offset of this posture (Section II).
+  const Eigen::Isometry3d waist_world = I.support_world * I.kin.waist_in_support;
+  const Eigen::Vector3d com_world = I.support_world * I.kin.com;
+  const double waist_yaw = std::atan2(waist_world.linear()(1, 0), waist_world.linear()(0, 0));
+  const Eigen::Vector3d offset = Eigen::AngleAxisd(-waist_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                 (waist_world.translation() - com_world);
+  CogSettings cs;
+  cs.control_period = I.dt;
+  cs.com_height = com_world.z();
+  cs.validate();
+  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw));
+
+  out_.t = 0.0;
+  out_.phase = I.plan.phase_at(0.0);
+  out_.q = I.q;
+  out_.support = I.support;
+  out_.double_support = true;
+  out_.waist = waist_world;
+  out_.sole[index(Side::Left)] = I.support_world;
+  out_.sole[index(Side::Right)] = I.support_world * I.kin.swing_sole_in_support;
+  out_.cog = I.cog->state().position;
+  out_.zmp_ref = I.cog->state().zmp_ref;
+  out_.zmp_plan = I.cog->state().zmp_plan;
+  out_.waist_reference = I.cog->waist().position;
+  out_.swing_reference = out_.sole[index(Side::Right)].translation();
+  out_.qp_status = QpStatus::Ok;
+  out_.min_distance = std::numeric_limits<double>::infinity();
+  const auto& pairs = I.model.collision_pairs();
+  for (const auto& pr : pairs) {
+    const double d = (I.kin.sphere_centers.col(pr.first) - I.kin.sphere_centers.col(pr.second)).norm() -
+                     robot.collision_spheres[pr.first].radius - robot.collision_spheres[pr.second].radius;
+    out_.min_distance = std::min(out_.min_distance, d);
+  }
+}
+
+PatternGenerator::~PatternGenerator() = default;
+PatternGenerator::PatternGenerator(PatternGenerator&&) noexcept = default;
+PatternGenerator& PatternGenerator::operator=(PatternGenerator&&) noexcept = default;
+
+const FootstepPlan& PatternGenerator::plan() const { return impl_->plan; }
+const RobotModel& PatternGenerator::model() const { return impl_->model; }
+double PatternGenerator::time() const { return impl_->time(); }
+bool PatternGenerator::finished() const { return impl_->done || impl_->failed; }
+int PatternGenerator::steps_completed() const { return impl_->landed; }
+int PatternGenerator::qp_variables() const { return impl_->qp.n_variables(); }
+int PatternGenerator::qp_equalities() const { return impl_->qp.n_equalities(); }
+int PatternGenerator::qp_inequalities() const { return impl_->qp.n_inequalities(); }
+
+void PatternGenerator::add_footstep(const Footstep& step) {
+  Impl& I = *impl_;
+  const std::string f = "footsteps[" + std::to_string(I.plan.size()) + "]";
+  if (I.plan.size() >= footprints_.capacity())
+    throw InvalidArgument(f, "more footsteps than max_footsteps (" + std::to_string(footprints_.capacity()) + ")");
+  if (!I.plan.empty() && I.plan[I.plan.size() - 1].side == step.side)
+    throw InvalidArgument(f + ".side", "repeats the side of the previous footstep (sides must alternate)");
+  if (I.plan.phase_at(I.time()).kind == PhaseInfo::Kind::FinalDouble && I.cycle > 0)
+    throw InvalidArgument(f, "the walk has already entered its final double support");
+  I.plan.push_back(step);
+  RealizedFootstep r;
+  r.step = static_cast<int>(I.plan.size() - 1);
+  r.side = step.side;
+  r.given = step.pose;
+  r.realized = step.pose;
+  footprints_.push_back(r);
+  refresh_overlap(I.plan.size() - 1);
+  I.cog->notify_plan_changed();
+}
+
+// Landing modification A (Section V-A) of step i against the foot it is placed beside: where
+// step i-1 lands (or the start stance).
+void PatternGenerator::refresh_overlap(std::size_t i) {
+  Impl& I = *impl_;
+  if (!settings_.landing_modification || i >= I.plan.size()) return;
+  const Footstep& st = I.plan[i];
+  const Pose2 support = I.plan.foot_before_step(i, other(st.side));
+  const OverlapResult r = resolve_overlap(support, st.pose, I.sole, settings_.foot_margin);
+  if (r.modified) {
+    I.plan.set_landing(i, r.landing);
+    footprints_[i].by_overlap = true;
+  }
+  footprints_[i].realized = I.plan[i].pose;
+}
+
+ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landing) {
+  Impl& I = *impl_;
+  if (i >= I.plan.size()) throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "no such footstep");
+  if (static_cast<int>(i) < I.landed) return ChangeStatus::AlreadyLanded;
+  const bool is_swinging = static_cast<int>(i) == I.swinging;
+  if (is_swinging && I.swing.frozen()) return ChangeStatus::Frozen;
+  I.plan.set_landing(i, landing);
+  footprints_[i].given = landing;
+  footprints_[i].by_overlap = footprints_[i].by_reach = false;
+  refresh_overlap(i);
+  if (is_swinging) I.swing.set_landing(I.plan[i].pose);
+  refresh_overlap(i + 1);  // the next step stands beside this one
+  I.cog->notify_plan_changed();
+  out_.footprints_changed = true;
+  return ChangeStatus::Applied;
+}
+
+const CycleOutput& PatternGenerator::step() {
+  Impl& I = *impl_;
+  out_.footprints_changed = false;
+  if (I.done || I.failed) return out_;
+  const auto t0 = Clock::now();
+  const double t = I.time();
+  const PhaseInfo mid = I.plan.phase_at(t + 0.5 * I.dt);
+
+  // ---- support switch and swing start (Sec. IV): the first cycle of a single support
+  if (mid.single() && I.swinging != mid.step) {
+    const Footstep& st = I.plan[mid.step];
+    const Side sup = other(st.side);
+    if (sup != I.support) {  // the landed foot becomes the frame
+      I.support_world = I.support_world * I.kin.swing_sole_in_support;
+      I.support = sup;
+      I.model.compute(I.q, I.support, I.kin);
+    }
+    refresh_overlap(mid.step);
+    const Pose2 support2 = to_pose2(I.support_world);
+    const Pose2 start2 = to_pose2(I.support_world * I.kin.swing_sole_in_support);
+    const double duration = std::round((I.plan.landing_time(mid.step) - t) / I.dt) * I.dt;
+    I.swing.start(st.side, support2, start2, I.plan[mid.step].pose, duration, st.step_height);
+    I.swinging = mid.step;
+  }
+  const auto t1 = Clock::now();
+
+  // ---- COG generator (Sec. II): waist reference
+  I.cog->update();
+  const WaistReference& w = I.cog->waist();
+  const auto t2 = Clock::now();
+
+  // ---- swing-leg generator (Sec. IV) or the standing foot
+  const bool single = mid.single();
+  TaskReference swing_ref;
+  if (single) {
+    const SwingReference& s = I.swing.update();
+    swing_ref = in_support(I.support_world, s.position, s.yaw, s.velocity, s.yaw_rate);
+    out_.swing_reference = s.position;
+  } else {
+    swing_ref.pose = I.held_other;
+    swing_ref.velocity.setZero();
+    out_.swing_reference = (I.support_world * I.held_other).translation();
+  }
+  const auto t3 = Clock::now();
+
+  // ---- constraint solver (Sec. III, Eq. 7-9)
+  I.qp_in.kinematics = &I.kin;
+  I.qp_in.q = I.q;
+  I.qp_in.waist = in_support(I.support_world, w.position, w.yaw, w.velocity, w.yaw_rate);
+  I.qp_in.swing_sole = swing_ref;
+  I.qp_in.swing_relaxed = single;
+  I.qp_in.single_support_phase = single ? I.swing.phase() : 0.0;
+  const LegQpResult& r = I.qp.solve(I.qp_in);
+  I.q += r.qdot * I.dt;
+  const auto t4 = Clock::now();
+
+  // ---- landing modification B (Eq. 10-11), then A again on the moved landing
+  if (single && settings_.landing_modification && !I.swing.frozen()) {
+    Eigen::Vector2d e = r.e.head<2>();
+    for (int k = 0; k < 2; ++k) {
+      const double a = std::abs(e[k]) - settings_.reach_deadband;
+      e[k] = a > 0.0 ? std::copysign(a, e[k]) : 0.0;
+    }
+    if (e.squaredNorm() > 0.0) {
+      const std::size_t i = static_cast<std::size_t>(I.swinging);
+      const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
+      const OverlapResult ov = resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin);
+      I.plan.set_landing(i, ov.landing);
+      I.swing.set_landing(ov.landing);
+      footprints_[i].by_reach = true;
+      footprints_[i].by_overlap = footprints_[i].by_overlap || ov.modified;
+      footprints_[i].realized = ov.landing;
+      refresh_overlap(i + 1);
+      I.cog->notify_plan_changed();
+      out_.footprints_changed = true;
+    }
+  }
+  const auto t5 = Clock::now();
+
+  // ---- the new state: kinematics at q (reused by the next cycle), outputs
+  ++I.cycle;
+  const double tn = I.time();
+  I.model.compute(I.q, I.support, I.kin);
+  const PhaseInfo now = I.plan.phase_at(tn + 1e-7);
+  if (single && !now.single()) {  // touch-down of the swing foot
+    const std::size_t i = static_cast<std::size_t>(I.swinging);
+    const Eigen::Isometry3d landed_world = I.support_world * I.kin.swing_sole_in_support;
+    const Pose2 want = I.plan[i].pose;
+    const double miss = std::hypot(landed_world.translation().x() - want.x, landed_world.translation().y() - want.y);
+    footprints_[i].realized = want;
+    footprints_[i].landed = true;
+    if (same_pose(footprints_[i].realized, footprints_[i].given))
+      footprints_[i].by_overlap = footprints_[i].by_reach = false;
+    I.held_other = I.kin.swing_sole_in_support;
+    I.swinging = -1;
+    ++I.landed;
+    if (miss > settings_.landing_tolerance || landed_world.translation().z() > settings_.landing_tolerance) {
+      I.failed = true;
+      failure_ = "step " + std::to_string(i) + " (" + to_string(I.plan[i].side) + "): the swing sole stopped " +
+                 std::to_string(miss) + " m from its landing position (blocked by the constraints)";
+    }
+  }
+  if (now.kind == PhaseInfo::Kind::FinalDouble && tn >= I.plan.end_time() - 1e-9) I.done = true;
+
+  out_.t = tn;
+  out_.phase = now;
+  out_.support = I.support;
+  out_.double_support = !now.single();
+  out_.q = I.q;
+  out_.qdot = r.qdot;
+  out_.waist = I.support_world * I.kin.waist_in_support;
+  out_.sole[index(I.support)] = I.support_world;
+  out_.sole[index(other(I.support))] = I.support_world * I.kin.swing_sole_in_support;
+  out_.cog = I.cog->state().position;
+  out_.zmp_ref = I.cog->state().zmp_ref;
+  out_.zmp_plan = I.cog->state().zmp_plan;
+  out_.waist_reference = w.position;
+  out_.relaxation = r.e;
+  out_.qp_status = r.status;
+  out_.min_distance = std::numeric_limits<double>::infinity();
+  const auto& pairs = I.model.collision_pairs();
+  const auto& spheres = I.model.config().collision_spheres;
+  for (const auto& pr : pairs) {
+    const double d = (I.kin.sphere_centers.col(pr.first) - I.kin.sphere_centers.col(pr.second)).norm() -
+                     spheres[pr.first].radius - spheres[pr.second].radius;
+    out_.min_distance = std::min(out_.min_distance, d);
+  }
+  const auto t6 = Clock::now();
+  out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
+  out_.time_us.cog = elapsed_us(t1, t2);
+  out_.time_us.qp = elapsed_us(t3, t4);
+  out_.time_us.landing = elapsed_us(t4, t5);
+  out_.time_us.kinematics = elapsed_us(t5, t6);
+  out_.time_us.total = elapsed_us(t0, t6);
+  return out_;
+}
+
+}  // namespace legmotion

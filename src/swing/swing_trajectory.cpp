@@ -1,0 +1,155 @@
+#include "legmotion/swing/swing_trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace legmotion {
+
+namespace {
+
+bool finite_pose(const Pose2& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.yaw);
+}
+
+// landing_yaw + 2 pi k nearest to `near` (exactly landing_yaw when k = 0).
+double nearest_equivalent(double landing_yaw, double near) {
+  const double k = std::round((landing_yaw - near) / (2.0 * M_PI));
+  return k == 0.0 ? landing_yaw : landing_yaw - 2.0 * M_PI * k;
+}
+
+}  // namespace
+
+void SwingSettings::validate() const {
+  if (!std::isfinite(control_period) || control_period <= 0.0)
+    throw InvalidArgument("control_period", "must be > 0");
+  if (!std::isfinite(t_offset_ratio) || t_offset_ratio <= 0.0 || t_offset_ratio >= 1.0)
+    throw InvalidArgument("t_offset_ratio", "must be in (0, 1)");
+  if (!std::isfinite(freeze_window_ratio) || freeze_window_ratio < t_offset_ratio ||
+      freeze_window_ratio >= 1.0)
+    throw InvalidArgument("freeze_window_ratio", "must be in [t_offset_ratio, 1)");
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0)
+    throw InvalidArgument("foot_margin", "must be >= 0");
+  if (planner != SwingPlanner::Minkowski && planner != SwingPlanner::Straight)
+    throw InvalidArgument("planner", "unknown planner");
+}
+
+SwingTrajectory::SwingTrajectory(const ConvexPolygon& sole_polygon, const SwingSettings& settings)
+    : sole_(sole_polygon), settings_(settings) {
+  settings_.validate();
+  if (sole_.size() < 3) throw InvalidArgument("sole_polygon", "needs at least 3 vertices");
+}
+
+void SwingTrajectory::start(Side swing_side, const Pose2& support, const Pose2& start,
+                            const Pose2& landing, double duration, double step_height) {
+  const double dt = settings_.control_period;
+  if (!std::isfinite(duration) || duration < 0.5 * dt)
+    throw InvalidArgument("duration", "must be at least one control period");
+  if (!std::isfinite(step_height) || step_height < 0.0)
+    throw InvalidArgument("step_height", "must be >= 0");
+  if (!finite_pose(support)) throw InvalidArgument("support", "not finite");
+  if (!finite_pose(start)) throw InvalidArgument("start", "not finite");
+  if (!finite_pose(landing)) throw InvalidArgument("landing", "not finite");
+
+  swing_side_ = swing_side;
+  support_ = support;
+  landing_ = landing;
+  step_height_ = step_height;
+  total_ = std::max(1, static_cast<int>(std::lround(duration / dt)));
+  done_ = 0;
+  offset_ = std::max(1, static_cast<int>(std::lround(settings_.t_offset_ratio * duration / dt)));
+  freeze_ = std::max(offset_,
+                     static_cast<int>(std::lround(settings_.freeze_window_ratio * duration / dt)));
+  active_ = true;
+
+  x_ = HoffArbibState{start.x, 0.0, 0.0};
+  y_ = HoffArbibState{start.y, 0.0, 0.0};
+  yaw_ = HoffArbibState{start.yaw, 0.0, 0.0};
+  yaw_goal_ = nearest_equivalent(landing.yaw, start.yaw);
+  target_ = Eigen::Vector2d(start.x, start.y);
+  horizon_ = 0.0;
+
+  half_line_origin_ = Eigen::Vector2d(support.x, support.y);
+  half_line_direction_ = outside_direction(other(swing_side), support);
+  region_ = legmotion::forbidden_region(support_, landing_.yaw, sole_, settings_.foot_margin);
+  plan_paths();
+
+  reference_ = SwingReference{};
+  reference_.position << start.x, start.y, 0.0;
+  reference_.yaw = start.yaw;
+}
+
+bool SwingTrajectory::set_landing(const Pose2& landing) {
+  if (frozen() || !finite_pose(landing)) return false;
+  if (landing.yaw != landing_.yaw)
+    region_ = legmotion::forbidden_region(support_, landing.yaw, sole_, settings_.foot_margin);
+  landing_ = landing;
+  yaw_goal_ = nearest_equivalent(landing.yaw, yaw_.x);
+  plan_paths();
+  return true;
+}
+
+bool SwingTrajectory::frozen() const { return !active_ || total_ - done_ <= freeze_; }
+
+double SwingTrajectory::remaining() const {
+  return active_ ? (total_ - done_) * settings_.control_period : 0.0;
+}
+
+double SwingTrajectory::phase() const {
+  return active_ ? static_cast<double>(done_) / static_cast<double>(total_) : 0.0;
+}
+
+void SwingTrajectory::plan_paths() {
+  const Eigen::Vector2d goal(landing_.x, landing_.y);
+  if (settings_.planner == SwingPlanner::Straight) {
+    for (SwingPath& p : paths_) {
+      p.clear();
+      p.push_back(target_);
+      p.push_back(goal);
+    }
+    chosen_ = 0;
+    return;
+  }
+  shortest_paths(region_, target_, goal, paths_[0], paths_[1]);
+  chosen_ = choose_path(paths_[0], paths_[1], half_line_origin_, half_line_direction_);
+}
+
+const SwingReference& SwingTrajectory::update() {
+  if (!active_ || done_ >= total_) return reference_;
+  const double dt = settings_.control_period;
+  const int periods_left = total_ - done_;  // >= 1: t_remain = periods_left * dt
+  const double t_remain = periods_left * dt;
+
+  // Algorithm 1.
+  plan_paths();
+  if (periods_left > offset_) {
+    target_ = paths_[chosen_].divide(1.0 / static_cast<double>(periods_left - offset_));
+    horizon_ = offset_ * dt;
+  } else {
+    target_ = Eigen::Vector2d(landing_.x, landing_.y);
+    horizon_ = t_remain;
+  }
+  hoff_arbib_step(horizon_, target_.x(), dt, x_);
+  hoff_arbib_step(horizon_, target_.y(), dt, y_);
+  hoff_arbib_step(t_remain, yaw_goal_, dt, yaw_);
+  ++done_;
+
+  // z = 64 h s^3 (1 - s)^3 and its time derivatives (ds/dt = 1 / duration).
+  const double s = static_cast<double>(done_) / static_cast<double>(total_);
+  const double u = 1.0 - s;
+  const double h = step_height_;
+  const double rate = 1.0 / (total_ * dt);
+  const double z = 64.0 * h * s * s * s * u * u * u;
+  const double dz = 192.0 * h * s * s * u * u * (1.0 - 2.0 * s) * rate;
+  const double ddz =
+      384.0 * h * s * u * ((1.0 - 2.0 * s) * (1.0 - 2.0 * s) - s * u) * rate * rate;
+
+  reference_.position << x_.x, y_.x, z;
+  reference_.velocity << x_.v, y_.v, dz;
+  reference_.acceleration << x_.a, y_.a, ddz;
+  reference_.yaw = yaw_.x;
+  reference_.yaw_rate = yaw_.v;
+  reference_.yaw_acc = yaw_.a;
+  return reference_;
+}
+
+}  // namespace legmotion

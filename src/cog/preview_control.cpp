@@ -83,10 +83,12 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
     Gp_(j) = Bt_.dot(X) / s;
     X = Ac_.transpose() * X;
   }
-  // The reference is taken constant beyond the horizon: the tail sum_{j>N} G_p(j) (a geometric
-  // series of the stable A~c) joins the last gain.
-  const Vector4d tail = (Matrix4d::Identity() - Ac_.transpose()).partialPivLu().solve(X);
-  Gp_(n_preview_ - 1) += Bt_.dot(tail) / s;
+  window_weights_.resize(n_preview_ + 1);
+  for (int j = 0; j <= n_preview_; ++j) {
+    const double g_j = j == 0 ? 0.0 : Gp_(j - 1);
+    const double g_next = j == n_preview_ ? 0.0 : Gp_(j);
+    window_weights_(j) = g_j - g_next;
+  }
 
   window_.setZero(2, n_preview_ + 1);
   reset(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
@@ -95,7 +97,7 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
 void PreviewControl::reset(const Eigen::Vector2d& position, const Eigen::Vector2d& reference) {
   state_.setZero();
   state_.row(0) = position.transpose();
-  error_sum_.setZero();
+  previous_state_ = state_;
   input_.setZero();
   head_ = 0;
   window_.colwise() = reference;
@@ -103,14 +105,16 @@ void PreviewControl::reset(const Eigen::Vector2d& position, const Eigen::Vector2
 
 void PreviewControl::update(const Eigen::Vector2d& newest_reference) {
   const Eigen::Vector2d e = (C_ * state_).transpose() - window_.col(head_);
-  error_sum_ += e;
 
-  // sum_{j=1..N} G_p(j) p_{k+j} over the two contiguous parts of the ring.
+  // sum_{j=0..N} W(j) p_{k+j} over the two contiguous parts of the ring.
   const int n = n_preview_;
-  const int m = n - head_;  // samples j = 1..m sit in slots head_+1 .. n
-  Eigen::Vector2d preview = window_.middleCols(head_ + 1, m) * Gp_.head(m);
-  if (head_ > 0) preview.noalias() += window_.leftCols(head_) * Gp_.tail(head_);
-  input_ = -Gi_ * error_sum_ - (Gx_ * state_).transpose() - preview;
+  const int m = n + 1 - head_;  // samples j = 0..m-1 sit in slots head_ .. n
+  Eigen::Vector2d preview = window_.middleCols(head_, m) * window_weights_.head(m);
+  if (head_ > 0) preview.noalias() += window_.leftCols(head_) * window_weights_.tail(head_);
+
+  const AxesState increment = state_ - previous_state_;
+  input_ += -Gi_ * e - (Gx_ * increment).transpose() - preview;
+  previous_state_ = state_;
   state_ = A_ * state_ + B_ * input_.transpose();
 
   window_.col(head_) = newest_reference;

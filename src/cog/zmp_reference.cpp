@@ -51,17 +51,11 @@ Eigen::Vector2d ZmpReference::at(double t) const {
       return support_position(static_cast<std::size_t>(ph.step));
     case PhaseInfo::Kind::Double: {
       const std::size_t i = static_cast<std::size_t>(ph.step);
-      if (i + 1 < n) return transfer(support_position(i), support_position(i + 1), t, ph.t_start,
-                                     ph.t_end);
-      return transfer(support_position(i), final_center(), t, ph.t_start,
-                      ph.t_end + 0.5 * plan.final_double_support());
+      const Eigen::Vector2d to = i + 1 < n ? support_position(i + 1) : final_center();
+      return transfer(support_position(i), to, t, ph.t_start, ph.t_end);
     }
-    case PhaseInfo::Kind::FinalDouble: {
-      const double t_land = plan.landing_time(n - 1);
-      const double t_settle = ph.t_start + 0.5 * plan.final_double_support();
-      if (t >= t_settle) return final_center();
-      return transfer(support_position(n - 1), final_center(), t, t_land, t_settle);
-    }
+    case PhaseInfo::Kind::FinalDouble:
+      return final_center();
   }
   return final_center();
 }

@@ -10,6 +10,7 @@
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 namespace legmotion {
@@ -91,7 +92,11 @@ RobotModel::RobotModel(const RobotConfig& config) : impl_(new Impl), config_(con
     if (std::find(joint_names_.begin(), joint_names_.end(), n) != joint_names_.end()) continue;
     lock.push_back(j);
     auto it = config_.locked_joints.find(n);
-    if (it != config_.locked_joints.end() && full.joints[j].nq() == 1) q_ref[full.joints[j].idx_q()] = it->second;
+    if (it != config_.locked_joints.end()) {
+      if (full.joints[j].nq() != 1)
+        throw InvalidArgument("locked_joints." + n, "only one-coordinate joints can be locked at a value");
+      q_ref[full.joints[j].idx_q()] = it->second;
+    }
   }
   impl_->model = lock.empty() ? full : pin::buildReducedModel(full, lock, q_ref);
   pin::Model& m = impl_->model;

@@ -212,19 +212,18 @@ def make_test_robot(folder, torso_angle=0.1):
     }
     config = SimpleNamespace(
         name="testbiped", urdf_path=urdf, root_link="WAIST_LINK",
-        leg_joints=[leg["left"], leg["right"]], locked_joints={"CHEST_Y": torso_angle},
-        sole_frames=["l_sole", "r_sole"], sole_polygon=[np.array(v) for v in polygon],
+        left_leg_joints=leg["left"], right_leg_joints=leg["right"],
+        locked_joints={"CHEST_Y": torso_angle}, left_sole_frame="l_sole", right_sole_frame="r_sole",
+        sole_polygon=[np.array(v) for v in polygon],
         collision_spheres=[SimpleNamespace(name=s["name"], link=s["link"],
                                            center=np.array(s["center"]), radius=s["radius"])
                            for s in spheres],
-        collision_pairs=[tuple(p) for p in pairs], half_sitting=np.array(hs),
-        joint_names=lambda: leg["right"] + leg["left"])
+        collision_pairs=[tuple(p) for p in pairs], half_sitting=np.array(hs))
     return config, info
 
 
-def _config_field(config, name):
-    value = getattr(config, name)
-    return value() if callable(value) else value
+def _joint_names(config):
+    return list(config.right_leg_joints) + list(config.left_leg_joints)
 
 
 class _Leg:
@@ -232,7 +231,7 @@ class _Leg:
 
     def __init__(self, config):
         full = pin.buildModelFromUrdf(config.urdf_path)
-        names = _config_field(config, "joint_names")
+        names = _joint_names(config)
         q_ref = pin.neutral(full)
         for jn, val in dict(config.locked_joints).items():
             q_ref[full.joints[full.getJointId(jn)].idx_q] = val
@@ -240,7 +239,7 @@ class _Leg:
         self.model = pin.buildReducedModel(full, lock, q_ref) if lock else full
         self.data = self.model.createData()
         self.idx = [self.model.joints[self.model.getJointId(j)].idx_q for j in names]
-        self.sole = [self.model.getFrameId(f) for f in config.sole_frames]  # [left, right]
+        self.sole = [self.model.getFrameId(f) for f in (config.left_sole_frame, config.right_sole_frame)]
         self.lower = np.array([self.model.lowerPositionLimit[i] for i in self.idx])
         self.upper = np.array([self.model.upperPositionLimit[i] for i in self.idx])
         self.vmax = np.array([self.model.velocityLimit[i] for i in self.idx])
@@ -303,7 +302,7 @@ def _smooth(s):
 class RobotModel:
     def __init__(self, config):
         self._leg = _Leg(config)
-        self._names = list(_config_field(config, "joint_names"))
+        self._names = _joint_names(config)
 
     def joint_names(self):
         return list(self._names)

@@ -9,15 +9,19 @@
 // minimising sum Q_e e_k^2 + R (u_k - u_{k-1})^2. With P the solution of the discrete algebraic
 // Riccati equation
 //   P = A~' P A~ - A~' P B~ (R + B~' P B~)^-1 B~' P A~ + Q~
-// the control law is
-//   u_k = -G_i sum_{i<=k} e_i - G_x x_k - sum_{j=1..N} G_p(j) p^ref_{k+j}
+// the optimal increment of the input, from the augmented state and the known increments of the
+// reference over the horizon (taken constant beyond it), is
+//   u_k - u_{k-1} = -G_i e_k - G_x (x_k - x_{k-1}) - sum_{j=1..N} G_p(j) (p^ref_{k+j} - p^ref_{k+j-1})
 //   G_i = (R + B~'PB~)^-1 B~'P I~,  G_x = (R + B~'PB~)^-1 B~'P F~,  G_p(1) = -G_i,
 //   G_p(j) = (R + B~'PB~)^-1 B~' X_{j-1},  X_1 = -A~c' P I~,  X_j = A~c' X_{j-1},
 //   A~c = A~ - B~ (R + B~'PB~)^-1 B~' P A~.
-// The reference is taken constant beyond the horizon: the tail sum_{j>N} G_p(j) (a geometric series
-// of the stable A~c) is added to G_p(N). Then G_x [1 0 0]' + sum_j G_p(j) = 0, so the law is
-// translation invariant: standing at rest anywhere, on a reference that stays there, is an
-// equilibrium (the truncated sum alone would push a robot that stands away from the origin).
+// Summed from rest at the origin, on a reference that never changes and stays at the origin over
+// the first horizon, this is Kajita's
+//   u_k = -G_i sum_{i<=k} e_i - G_x x_k - sum_{j=1..N} G_p(j) p^ref_{k+j}.
+// The incremental form is applied because it stays optimal when the reference changes under way
+// (the summed form answers a footprint moved 0.35 s ahead as if it had always been there: a jerk
+// step that throws the ZMP tens of centimetres) and it is translation invariant (standing at rest
+// anywhere on a reference that stays there is an equilibrium; the truncated summed form is not).
 // x and y are independent and share the gains.
 #pragma once
 
@@ -54,7 +58,8 @@ class PreviewControl {
   void reset(const Eigen::Vector2d& position, const Eigen::Vector2d& reference);
 
   /// Advances one period with the current window, then shifts the window by one sample,
-  /// appending `newest_reference` = p^ref_{k+1+N}. O(N), allocation-free.
+  /// appending `newest_reference` = p^ref_{k+1+N}. O(N), allocation-free. Samples changed through
+  /// set_reference() since the last update are taken as the new plan of the future.
   void update(const Eigen::Vector2d& newest_reference);
 
   /// Sample j of the window: p^ref_{k+j}, j = 0..N. Writable so that the owner can refresh
@@ -103,8 +108,11 @@ class PreviewControl {
   Eigen::RowVector3d Gx_;
   Eigen::VectorXd Gp_;
 
+  /// Weights of the window samples: sum_j G_p(j) (p_{k+j} - p_{k+j-1}) = sum_{j=0..N} W(j) p_{k+j}.
+  Eigen::VectorXd window_weights_;
+
   AxesState state_ = AxesState::Zero();
-  Eigen::Vector2d error_sum_ = Eigen::Vector2d::Zero();
+  AxesState previous_state_ = AxesState::Zero();
   Eigen::Vector2d input_ = Eigen::Vector2d::Zero();
   Eigen::Matrix2Xd window_;  ///< N + 1 samples, ring-indexed from head_
   int head_ = 0;

@@ -5,15 +5,16 @@
 // steps before i have landed), c_0 the centre of the start stance, c_f the centre of the final
 // stance, and sigma(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 (minimum jerk, zero rate and
 // acceleration at both ends):
-//   initial double support [0, T_0):    c_0 for the first half, then c_0 -> s_0 over the second
-//   single support of step i:           s_i
-//   double support after step i < n-1:  s_i -> s_{i+1}
-//   double support after the last step
-//   and the first half of the final one: s_{n-1} -> c_f
-//   the rest of the final double support and every t after end_time(): c_f
+//   initial double support [0, T_0):   c_0 for the first half, then c_0 -> s_0 over the second
+//   single support of step i:          s_i
+//   double support after step i < n-1: s_i -> s_{i+1}  (s_{i+1} is where step i landed)
+//   double support after the last step: s_{n-1} -> c_f
+//   final double support, t >= end_time(): c_f
 // where a -> b over [t_a, t_b) is a + sigma((t - t_a) / (t_b - t_a)) (b - a).
-// The half of the initial and final double supports spent standing still lets the COG start
-// from rest and come to rest. An empty plan stands at c_0. Every query reads the plan, so a
+// Standing still for the first half of the initial double support lets the COG start from rest;
+// reaching c_f when the final double support begins leaves all of it for the COG to come to rest
+// (the closed loop's slowest pole has a time constant of about 0.3 s with the default settings).
+// An empty plan stands at c_0. Every query reads the plan, so a
 // changed landing pose or an appended footstep shows at once.
 #pragma once
 

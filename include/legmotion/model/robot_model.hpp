@@ -12,6 +12,7 @@
 
 namespace legmotion {
 
+/// Queries reuse one preallocated Pinocchio data: a RobotModel serves one thread at a time.
 class RobotModel {
  public:
   /// Loads the URDF and checks the config against it; throws InvalidArgument naming the field.

@@ -33,12 +33,12 @@ enum class SwingPlanner {
 struct SwingSettings {
   double control_period = 0.005;  ///< dt [s]
   /// t_offset = t_offset_ratio * single support: the delay with which the reference pursues the
-  /// target (0.7 s single support: 0.105 s, 21 periods). Larger: smoother but larger corner
+  /// target (0.7 s single support: 0.14 s, 28 periods). Larger: smoother but larger corner
   /// cutting into the forbidden region; smaller: larger accelerations.
-  double t_offset_ratio = 0.15;
+  double t_offset_ratio = 0.2;
   /// Landing changes are refused once t_remain <= freeze_window_ratio * single support; must be
   /// >= t_offset_ratio so the final approach (horizon t_remain -> dt) never sees a new goal.
-  double freeze_window_ratio = 0.2;
+  double freeze_window_ratio = 0.25;
   double foot_margin = 0.03;  ///< gap kept between the soles [m] (Section V-C: 3 cm)
   SwingPlanner planner = SwingPlanner::Minkowski;
 

@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <vector>
 
 #include "fixtures/hrp2like.hpp"
 #include "legmotion/model/robot_model.hpp"
@@ -170,7 +173,8 @@ TEST(RobotModel, SupportChainsAgree) {
     // support_sole_in_waist is the inverse of waist_in_support, and the sole pose of sole_in_waist.
     err_sole = std::max(err_sole, (kl.support_sole_in_waist.matrix() - m.sole_in_waist(q, Side::Left).matrix())
                                       .cwiseAbs().maxCoeff());
-    err_sole = std::max(err_sole, (kl.support_sole_in_waist * kl.waist_in_support).matrix().cwiseAbs().maxCoeff() - 1.0);
+    err_sole = std::max(err_sole, ((kl.support_sole_in_waist * kl.waist_in_support).matrix() - Eigen::Matrix4d::Identity())
+                                      .cwiseAbs().maxCoeff());
     err_com = std::max(err_com, (kl.com - kl.swing_sole_in_support * kr.com).cwiseAbs().maxCoeff());
     err_com = std::max(err_com, (kl.com - kl.waist_in_support * m.com_in_waist(q)).cwiseAbs().maxCoeff());
   }
@@ -223,8 +227,7 @@ TEST(RobotModel, InvalidConfigsNameTheField) {
   expect_field([](RobotConfig& c) { c.collision_spheres[1].name = c.collision_spheres[0].name; },
                "collision_spheres[1].name");
   expect_field([](RobotConfig& c) { c.collision_pairs[2].second = "r_knee"; }, "collision_pairs[2]");
-  expect_field([](RobotConfig& c) { std::swap(c.sole_polygon[0], c.sole_polygon[2]), std::swap(c.sole_polygon[1], c.sole_polygon[3]), std::reverse(c.sole_polygon.begin(), c.sole_polygon.end()); },
-               "sole_polygon");
+  expect_field([](RobotConfig& c) { std::reverse(c.sole_polygon.begin(), c.sole_polygon.end()); }, "sole_polygon");
   expect_field([](RobotConfig& c) { c.half_sitting.resize(11); }, "half_sitting_deg");
   expect_field([](RobotConfig& c) { c.half_sitting[3] = 3.0; }, "half_sitting_deg.RLEG_KNEE");
   expect_field([](RobotConfig& c) { c.locked_joints["ARM_J0"] = 0.1; }, "locked_joints.ARM_J0");

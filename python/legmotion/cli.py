@@ -1,0 +1,115 @@
+"""The ``legmotion`` command.
+
+``legmotion run SCENARIO --out DIR`` runs a scenario file and writes DIR (trajectory.csv,
+footprints.json, report.json, figures/). Exit status: 0 the walk completed; 1 it ran but could
+not complete (the files are written, with ``success: false`` and the reason in ``failure``);
+2 the input was refused: one line on stderr naming the key, nothing written.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import List, Optional
+
+EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
+
+_DESCRIPTION = """\
+Reactive leg motion generation with geometric constraints (Kanehiro et al., IROS 2010).
+
+Runs walking scenarios through the pattern generator: footsteps in, joint trajectories out,
+with self-collision avoidance, joint limits and landing position modification."""
+
+_RUN_DESCRIPTION = """\
+Run the walk described by a scenario file (YAML: a robot, a stance, footsteps and optional
+reactive changes; see the project's scenario format) and write into DIR:
+
+  trajectory.csv   one row per control cycle (joint angles, world poses, COG, ZMPs, distances)
+  footprints.json  given and realized footprints, and why they differ
+  report.json      success, failure reason, robot, QP size and metrics
+  figures/*.png    foot trajectories, knee velocities, distances, waist height, cycle time, ZMPs
+
+exit status: 0 the walk completed; 1 it could not complete (files written, success false);
+2 the input was refused (one line on stderr naming the key, nothing written)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors are refused input: exit status 2 with a one-line message."""
+
+    def error(self, message: str):  # noqa: D401
+        self.exit(EXIT_REFUSED, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="legmotion", description=_DESCRIPTION,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    try:
+        from legmotion import __version__ as version
+    except Exception:  # noqa: BLE001 - the core may be missing; --help must still work
+        version = "unknown"
+    parser.add_argument("--version", action="version", version=f"legmotion {version}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    run = sub.add_parser("run", help="run a scenario file and write a run directory",
+                         description=_RUN_DESCRIPTION,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    run.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
+    run.add_argument("--out", "-o", metavar="DIR", required=True,
+                     help="output directory (created if missing; files of the same names are replaced)")
+    run.add_argument("--no-figures", action="store_true", help="do not draw the figures")
+    run.add_argument("--quiet", "-q", action="store_true",
+                     help="no progress bar and no summary on stderr")
+    return parser
+
+
+def _summary(result) -> str:
+    m = result.report.get("metrics", {})
+
+    def fmt(v, unit="", scale=1.0, digits=4):
+        return "n/a" if v is None else f"{v * scale:.{digits}g}{unit}"
+
+    ct = m.get("cycle_time_us") or {}
+    head = "walk completed" if result.success else f"walk failed: {result.failure}"
+    return (f"{head}\n"
+            f"  steps {result.report.get('steps_completed')}/{result.report.get('steps')}, "
+            f"min distance {fmt(m.get('min_distance'), ' m')}, "
+            f"max joint velocity ratio {fmt(m.get('max_joint_velocity_ratio'))}, "
+            f"max ZMP error {fmt(m.get('max_zmp_error'), ' m')}, "
+            f"landing modifications {m.get('landing_modifications')}\n"
+            f"  cycle time median {fmt(ct.get('median'), ' us', digits=3)}, "
+            f"max {fmt(ct.get('max'), ' us', digits=3)}\n"
+            f"  written to {result.out_dir}")
+
+
+def _run(args) -> int:
+    from legmotion.scenario import ScenarioError, load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario)
+        from legmotion.run import execute_run, prepare_run
+
+        prep = prepare_run(scenario)
+    except ScenarioError as e:
+        sys.stderr.write(f"{e}\n")
+        return EXIT_REFUSED
+    result = execute_run(prep, args.out, progress=not args.quiet, figures=not args.no_figures)
+    if not args.quiet:
+        sys.stderr.write(_summary(result) + "\n")
+    elif not result.success:
+        sys.stderr.write(f"walk failed: {result.failure}\n")
+    return result.exit_code
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Console entry point; returns the exit status (``sys.exit(main())``)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_REFUSED
+    if args.command == "run":
+        return _run(args)
+    parser.error(f"unknown command {args.command}")
+    return EXIT_REFUSED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,587 @@
+// Eq. (7)-(9), (12) assembled and solved: optimality (KKT) on synthetic problems, the meaning of
+// e and of the stiffness, the fallback chain on infeasible and invalid inputs, allocation-free
+// solve(), and closed-loop properties on the hrp2like robot (collision distances, joint limits).
+#define EIGEN_RUNTIME_NO_MALLOC
+#include "legmotion/solver/leg_qp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <random>
+
+#include "fixtures/hrp2like.hpp"
+#include "legmotion/model/robot_model.hpp"
+
+// ---- Allocation counter: every malloc/calloc/realloc and operator new of the process (including
+// those inside libeiquadprog and Eigen code compiled elsewhere) is counted while g_counting is set.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+namespace {
+bool g_counting = false;
+long g_allocations = 0;
+}  // namespace
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, n);
+}
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  void* p = __libc_malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace legmotion;
+
+namespace {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+struct Kkt {
+  double stationarity = 0, equality = 0, inequality = 0, dual = 0, complementarity = 0;
+  double max() const { return std::max({stationarity, equality, inequality, dual, complementarity}); }
+};
+
+/// KKT residuals of the last accepted solve of Eq. (7), relative to the size of the terms
+/// (H's entries reach 1e5): H x + g - A'l - C'mu = 0, A x = b, C x >= d, mu >= 0, mu_i (C x - d)_i = 0.
+Kkt kkt(const LegQp& qp) {
+  const Eigen::VectorXd& x = qp.solution();
+  const Eigen::VectorXd& l = qp.equality_multipliers();
+  const Eigen::VectorXd& mu = qp.inequality_multipliers();
+  const Eigen::VectorXd Hx = qp.H() * x, Al = qp.A().transpose() * l, Cm = qp.C().transpose() * mu;
+  const double scale = 1.0 + std::max({Hx.lpNorm<Eigen::Infinity>(), Al.lpNorm<Eigen::Infinity>(),
+                                       Cm.lpNorm<Eigen::Infinity>()});
+  Kkt k;
+  k.stationarity = (Hx + qp.g() - Al - Cm).lpNorm<Eigen::Infinity>() / scale;
+  k.equality = (qp.A() * x - qp.b()).lpNorm<Eigen::Infinity>() / (1.0 + qp.b().lpNorm<Eigen::Infinity>());
+  const Eigen::VectorXd slack = qp.C() * x - qp.d();
+  for (int i = 0; i < slack.size(); ++i) {
+    const bool inactive_row = qp.d()[i] <= -0.5 * kInactiveBound;
+    k.inequality = std::max(k.inequality, -slack[i]);
+    k.dual = std::max(k.dual, -mu[i]);
+    if (inactive_row) {
+      EXPECT_EQ(mu[i], 0.0) << "row " << i << " has no bound but a multiplier";
+    } else {
+      k.complementarity = std::max(k.complementarity, std::abs(mu[i] * slack[i]) / (1.0 + std::abs(qp.d()[i])));
+    }
+  }
+  return k;
+}
+
+Eigen::Matrix3d small_rotation(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  const Eigen::Vector3d w(n(rng), n(rng), n(rng));
+  return Eigen::AngleAxisd(w.norm(), w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+/// A synthetic problem: random Jacobians, ten spheres (five per leg, 25 pairs), random posture.
+struct Synthetic {
+  LegQpModel model;
+  LegKinematics kin;
+  LegQpInput in;
+
+  Synthetic() {
+    model.lower_limits.setConstant(-1.0);
+    model.upper_limits.setConstant(1.0);
+    model.velocity_limits.setConstant(5.0);
+    model.sphere_radii.assign(10, 0.05);
+    for (int a = 0; a < 5; ++a)
+      for (int b = 5; b < 10; ++b) model.collision_pairs.emplace_back(a, b);
+    kin.resize(10);
+    in.kinematics = &kin;
+  }
+
+  void randomize(std::mt19937& rng, bool relaxed, double target_scale = 1e-3) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < kin.waist_jacobian.size(); ++i) kin.waist_jacobian(i) = 0.4 * n(rng);
+    for (int i = 0; i < kin.swing_sole_jacobian.size(); ++i) kin.swing_sole_jacobian(i) = 0.4 * n(rng);
+    for (int i = 0; i < kin.sphere_jacobians.size(); ++i) kin.sphere_jacobians(i) = 0.3 * n(rng);
+    for (int s = 0; s < 10; ++s) {
+      const double side = s < 5 ? 0.12 : -0.12;
+      kin.sphere_centers.col(s) = Eigen::Vector3d(0.1 * u(rng), side + 0.1 * u(rng), 0.1 * (s % 5) + 0.05 * u(rng));
+    }
+    kin.waist_in_support = Eigen::Isometry3d::Identity();
+    kin.waist_in_support.linear() = small_rotation(rng, 0.2);
+    kin.waist_in_support.translation() = Eigen::Vector3d(0.02 * u(rng), 0.1 + 0.02 * u(rng), 0.65);
+    kin.swing_sole_in_support = Eigen::Isometry3d::Identity();
+    kin.swing_sole_in_support.linear() = small_rotation(rng, 0.2);
+    kin.swing_sole_in_support.translation() = Eigen::Vector3d(0.2 * u(rng), 0.2 + 0.05 * u(rng), 0.05 * (1 + u(rng)));
+    for (int j = 0; j < kLegDofs; ++j) in.q[j] = 0.97 * u(rng);
+    for (TaskReference* ref : {&in.waist, &in.swing_sole}) {
+      const Eigen::Isometry3d& cur = ref == &in.waist ? kin.waist_in_support : kin.swing_sole_in_support;
+      ref->pose = cur;
+      ref->pose.linear() = small_rotation(rng, target_scale) * cur.linear();
+      ref->pose.translation() += target_scale * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      for (int i = 0; i < 6; ++i) ref->velocity[i] = 0.05 * n(rng);
+    }
+    in.swing_relaxed = relaxed;
+    in.single_support_phase = 0.5 * (1 + u(rng));
+  }
+};
+
+LegQpSettings settings_with(bool soft_waist) {
+  LegQpSettings s;
+  s.soft_waist_height = soft_waist;
+  return s;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+TEST(LegQp, Dimensions) {
+  Synthetic syn;
+  const LegQp qp(syn.model, settings_with(false));
+  EXPECT_EQ(qp.n_variables(), 14);
+  EXPECT_EQ(qp.n_relaxed(), 2);
+  EXPECT_EQ(qp.n_equalities(), 12);
+  EXPECT_EQ(qp.n_joint_rows(), 24);
+  EXPECT_EQ(qp.n_collision_rows(), 25);
+  EXPECT_EQ(qp.n_inequalities(), 49);
+  EXPECT_EQ(qp.H().rows(), 14);
+  EXPECT_EQ(qp.A().rows(), 12);
+  EXPECT_EQ(qp.A().cols(), 14);
+  EXPECT_EQ(qp.C().rows(), 49);
+  EXPECT_EQ(qp.C().cols(), 14);
+  const LegQp qp3(syn.model, settings_with(true));
+  EXPECT_EQ(qp3.n_variables(), 15);
+  EXPECT_EQ(qp3.n_relaxed(), 3);
+  EXPECT_EQ(qp3.C().cols(), 15);
+}
+
+TEST(LegQp, StatusNames) {
+  EXPECT_STREQ(to_string(QpStatus::Ok), "ok");
+  EXPECT_STREQ(to_string(QpStatus::RelaxedTasks), "relaxed");
+  EXPECT_STREQ(to_string(QpStatus::HoldStill), "hold");
+  EXPECT_STREQ(to_string(QpStatus::InvalidInput), "invalid");
+}
+
+// Optimality of every accepted solution on random problems: KKT residuals < 1e-8.
+TEST(LegQp, KktResidualsOnRandomProblems) {
+  std::mt19937 rng(7);
+  for (const bool soft : {false, true}) {
+    Synthetic syn;
+    LegQp qp(syn.model, settings_with(soft));
+    int ok = 0, active_dampers = 0, trials = 400;
+    for (int t = 0; t < trials; ++t) {
+      syn.randomize(rng, t % 3 != 0);
+      const LegQpResult& r = qp.solve(syn.in);
+      ASSERT_TRUE(r.qdot.allFinite());
+      if (r.status != QpStatus::Ok) continue;
+      ++ok;
+      const Kkt k = kkt(qp);
+      EXPECT_LT(k.max(), 1e-8) << "trial " << t << ": stat " << k.stationarity << " eq " << k.equality << " in "
+                               << k.inequality << " dual " << k.dual << " compl " << k.complementarity;
+      active_dampers += r.active_set_size - 12;
+      EXPECT_EQ(r.solver_status, 0);
+      EXPECT_LE(r.equality_residual, 1e-9 * (1 + qp.b().lpNorm<Eigen::Infinity>()));
+      EXPECT_LE(r.inequality_violation, 1e-9);
+    }
+    EXPECT_GT(ok, trials / 2);
+    EXPECT_GT(active_dampers, ok);  // the inequalities do matter in these problems
+  }
+}
+
+// e = x' - J qdot on the relaxed rows; in double support e = 0 and both soles follow exactly.
+TEST(LegQp, RelaxationMeaning) {
+  std::mt19937 rng(8);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(true));
+  int checked_single = 0, checked_double = 0;
+  for (int t = 0; t < 300; ++t) {
+    const bool relaxed = t % 2 == 0;
+    syn.randomize(rng, relaxed, 0.01);
+    const LegQpResult& r = qp.solve(syn.in);
+    if (r.status != QpStatus::Ok) continue;
+    const Vector6 foot = syn.kin.swing_sole_jacobian * r.qdot, waist = syn.kin.waist_jacobian * r.qdot;
+    const Vector6 foot_req = qp.swing_sole_velocity_required(), waist_req = qp.waist_velocity_required();
+    const double tol = 1e-9 * (1 + qp.b().lpNorm<Eigen::Infinity>());
+    EXPECT_NEAR(r.e[2], waist_req[2] - waist[2], tol);
+    EXPECT_NEAR(r.e[2], qp.solution()[14], tol);
+    for (int i : {0, 1, 3, 4, 5}) EXPECT_NEAR(waist[i], waist_req[i], tol);
+    for (int i = 2; i < 6; ++i) EXPECT_NEAR(foot[i], foot_req[i], tol);
+    if (relaxed) {
+      ++checked_single;
+      EXPECT_NEAR(r.e[0], foot_req[0] - foot[0], tol);
+      EXPECT_NEAR(r.e[1], foot_req[1] - foot[1], tol);
+      EXPECT_NEAR(r.e[0], qp.solution()[12], tol);
+      EXPECT_EQ(r.stiffness, qp.stiffness_schedule().weight(syn.in.single_support_phase));
+      EXPECT_EQ(qp.H()(12, 12), r.stiffness);
+      EXPECT_EQ(qp.A()(6, 12), 1.0);
+    } else {
+      ++checked_double;
+      EXPECT_EQ(r.e[0], 0.0);
+      EXPECT_EQ(r.e[1], 0.0);
+      EXPECT_NEAR(foot[0], foot_req[0], tol);
+      EXPECT_NEAR(foot[1], foot_req[1], tol);
+      EXPECT_EQ(qp.A().block(6, 12, 6, 2).norm(), 0.0);
+      EXPECT_NEAR(qp.solution()[12], 0.0, 1e-12);
+      EXPECT_NEAR(qp.solution()[13], 0.0, 1e-12);
+    }
+    EXPECT_EQ(qp.H()(14, 14), 1.0);  // waist_height_weight
+    EXPECT_EQ(qp.A()(2, 14), 1.0);
+  }
+  EXPECT_GT(checked_single, 50);
+  EXPECT_GT(checked_double, 50);
+}
+
+// For min f(x) + W g(x) over a fixed convex set, g at the minimiser is non-increasing in W:
+// a softer swing foot (middle of single support) deviates at least as much as a stiff one.
+TEST(LegQp, DeviationShrinksAsStiffnessGrows) {
+  std::mt19937 rng(9);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  int compared = 0;
+  for (int t = 0; t < 100; ++t) {
+    syn.randomize(rng, true, 0.01);
+    double prev_e = -1.0, prev_w = 0.0;
+    bool all_ok = true;
+    for (double phase = 0.5; phase >= 0.0; phase -= 0.025) {  // W_e grows from 1e3 to 1e5
+      syn.in.single_support_phase = phase;
+      const LegQpResult& r = qp.solve(syn.in);
+      if (r.status != QpStatus::Ok) {
+        all_ok = false;
+        break;
+      }
+      const double e2 = r.e.head<2>().squaredNorm();
+      if (prev_e >= 0.0 && r.stiffness > prev_w) {
+        EXPECT_LE(e2, prev_e * (1 + 1e-6) + 1e-16) << phase;
+      }
+      prev_e = e2;
+      prev_w = r.stiffness;
+    }
+    compared += all_ok;
+  }
+  EXPECT_GT(compared, 30);
+}
+
+// A pair beyond d_i is present with bound -kInactiveBound and changes nothing: the solution equals
+// that of the problem without collision avoidance; its multiplier is zero.
+TEST(LegQp, InactivePairsChangeNothing) {
+  std::mt19937 rng(10);
+  Synthetic syn;
+  LegQpSettings with = settings_with(false), without = with;
+  without.collision_avoidance = false;
+  LegQp qp_with(syn.model, with), qp_without(syn.model, without);
+  int compared = 0;
+  for (int t = 0; t < 100; ++t) {
+    syn.randomize(rng, true);
+    for (int s = 5; s < 10; ++s) syn.kin.sphere_centers(1, s) -= 0.5;  // every pair beyond d_i
+    const LegQpResult& a = qp_with.solve(syn.in);
+    const LegQpResult& b = qp_without.solve(syn.in);
+    ASSERT_GT(a.min_distance, with.interaction_distance);
+    for (int p = 0; p < 25; ++p) {
+      EXPECT_EQ(qp_with.d()[24 + p], -kInactiveBound);
+      EXPECT_FALSE(qp_with.pair_active()[p]);
+    }
+    if (a.status != QpStatus::Ok) continue;
+    ++compared;
+    ASSERT_EQ(b.status, QpStatus::Ok);
+    EXPECT_LT((a.qdot - b.qdot).lpNorm<Eigen::Infinity>(), 1e-10);
+    EXPECT_EQ(qp_with.inequality_multipliers().tail(25).norm(), 0.0);
+  }
+  EXPECT_GT(compared, 50);
+}
+
+// A swing foot pushed towards the other leg: the damper row becomes active and holds.
+TEST(LegQp, ActiveDamperIsRespected) {
+  std::mt19937 rng(11);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  int active = 0;
+  for (int t = 0; t < 200; ++t) {
+    syn.randomize(rng, true);
+    const LegQpResult& r = qp.solve(syn.in);
+    if (r.status != QpStatus::Ok) continue;
+    for (int p = 0; p < 25; ++p) {
+      if (!qp.pair_active()[p]) continue;
+      const double rate = qp.C().row(24 + p).dot(qp.solution());
+      EXPECT_GE(rate, qp.d()[24 + p] - 1e-9);
+      if (qp.inequality_multipliers()[24 + p] > 0) {
+        ++active;
+        EXPECT_NEAR(rate, qp.d()[24 + p], 1e-9);
+      }
+    }
+  }
+  EXPECT_GT(active, 20);
+}
+
+TEST(LegQp, RequiredVelocityCorrectsPoseErrors) {
+  Synthetic syn;
+  LegQpSettings s = settings_with(false);
+  LegQp qp(syn.model, s);
+  std::mt19937 rng(12);
+  syn.randomize(rng, true);
+  syn.kin.waist_in_support = Eigen::Isometry3d::Identity();
+  syn.in.waist.pose = Eigen::Isometry3d::Identity();
+  syn.in.waist.pose.translation() = Eigen::Vector3d(0.001, -0.002, 0.003);
+  syn.in.waist.pose.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  syn.in.waist.velocity << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  // A current rotation and a reference rotation about different axes: log(R_ref R^T) is the
+  // rotation, expressed in the support frame, that takes the current orientation to the reference.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  syn.kin.swing_sole_in_support.linear() = R;
+  const Eigen::Vector3d w(0.02, -0.01, 0.03);
+  syn.in.swing_sole.pose = syn.kin.swing_sole_in_support;
+  syn.in.swing_sole.pose.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * R;
+  syn.in.swing_sole.velocity.setZero();
+  qp.solve(syn.in);
+  const Vector6 vw = qp.waist_velocity_required();
+  const double K = s.task_gain;
+  EXPECT_NEAR(vw[0], 0.1 + K * 0.001, 1e-12);
+  EXPECT_NEAR(vw[1], 0.2 - K * 0.002, 1e-12);
+  EXPECT_NEAR(vw[2], 0.3 + K * 0.003, 1e-12);
+  EXPECT_NEAR(vw[3], 0.4, 1e-12);
+  EXPECT_NEAR(vw[4], 0.5, 1e-12);
+  EXPECT_NEAR(vw[5], 0.6 + K * 0.01, 1e-12);
+  const Vector6 vf = qp.swing_sole_velocity_required();
+  EXPECT_LT((vf.tail<3>() - K * w).norm(), 1e-12);
+  EXPECT_LT(vf.head<3>().norm(), 1e-12);
+}
+
+// ---- Infeasible and degenerate inputs: typed status, finite output, the fallback.
+TEST(LegQp, JointFarPastItsLimitHoldsStill) {
+  std::mt19937 rng(13);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  syn.randomize(rng, true);
+  syn.in.q[3] = syn.model.upper_limits[3] + 0.6;  // the damper demands a return faster than 5 rad/s
+  ASSERT_GT(qp.solve(syn.in).status == QpStatus::HoldStill, 0);
+  const LegQpResult& r = qp.result();
+  EXPECT_NE(r.solver_status, 0);
+  EXPECT_NE(r.fallback_solver_status, -1);
+  EXPECT_TRUE(r.qdot.isZero(0.0));
+  EXPECT_TRUE(r.e.isZero(0.0));
+  EXPECT_GT(qp.joint_lower_bounds()[3], qp.joint_upper_bounds()[3]);
+  EXPECT_TRUE(std::isfinite(r.equality_residual));
+  EXPECT_TRUE(std::isfinite(r.inequality_violation));
+}
+
+// Sphere 1 is overlapped by spheres 0 and 2 which move rigidly together and sit on either side:
+// separating from one approaches the other, and both demand separation: no qdot satisfies both.
+TEST(LegQp, ContradictoryCollisionRowsHoldStill) {
+  LegQpModel model;
+  model.sphere_radii.assign(3, 0.05);
+  model.collision_pairs = {{0, 1}, {2, 1}};
+  std::mt19937 rng(14);
+  Synthetic syn;
+  syn.randomize(rng, true);
+  LegKinematics kin = syn.kin;
+  kin.resize(3);
+  kin.sphere_centers.col(0) = Eigen::Vector3d(0, 0.09, 0);
+  kin.sphere_centers.col(1) = Eigen::Vector3d(0, 0, 0);
+  kin.sphere_centers.col(2) = Eigen::Vector3d(0, -0.09, 0);
+  std::normal_distribution<double> n(0.0, 0.3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 12; ++j) kin.sphere_jacobians(i, j) = kin.sphere_jacobians(6 + i, j) = n(rng);
+  for (int i = 3; i < 6; ++i)
+    for (int j = 0; j < 12; ++j) kin.sphere_jacobians(i, j) = n(rng);
+  LegQpInput in = syn.in;
+  in.kinematics = &kin;
+  LegQp qp(model, settings_with(false));
+  const LegQpResult& r = qp.solve(in);
+  EXPECT_EQ(r.status, QpStatus::HoldStill);
+  EXPECT_TRUE(r.qdot.isZero(0.0));
+  EXPECT_NEAR(r.min_distance, -0.01, 1e-12);
+  EXPECT_GT(qp.d()[24], 0.0);
+  EXPECT_GT(qp.d()[25], 0.0);
+}
+
+// A target far out of reach in double support: the 12 equalities cannot hold within the velocity
+// limits; fallback 1 moves towards it under every inequality.
+TEST(LegQp, TargetOutOfReachFallsBackToWeightedTasks) {
+  std::mt19937 rng(15);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  int relaxed = 0;
+  for (int t = 0; t < 50; ++t) {
+    syn.randomize(rng, false);
+    syn.in.q.setZero();
+    syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, -3.0, 1.0);
+    const LegQpResult& r = qp.solve(syn.in);
+    ASSERT_TRUE(r.qdot.allFinite());
+    ASSERT_NE(r.status, QpStatus::Ok);
+    ASSERT_NE(r.status, QpStatus::InvalidInput);
+    if (r.status != QpStatus::RelaxedTasks) continue;
+    ++relaxed;
+    EXPECT_LE(r.inequality_violation, 1e-9);
+    EXPECT_LE(r.qdot.cwiseAbs().maxCoeff(), 5.0 + 1e-9);
+    // Better than holding still: the task residual decreased.
+    Eigen::VectorXd zero = Eigen::VectorXd::Zero(qp.n_variables());
+    EXPECT_LT((qp.A() * qp.solution() - qp.b()).norm(), (qp.A() * zero - qp.b()).norm());
+    // Optimal for the fallback problem: KKT of min 1/2 x'H_f x + g_f'x s.t. C x >= d.
+    const Eigen::VectorXd& x = qp.solution();
+    const Eigen::VectorXd grad = qp.fallback_H() * x + qp.fallback_g();
+    const Eigen::VectorXd stat = grad - qp.C().transpose() * qp.inequality_multipliers();
+    EXPECT_LT(stat.lpNorm<Eigen::Infinity>(), 1e-8 * (1 + grad.lpNorm<Eigen::Infinity>()));
+    EXPECT_GE(qp.inequality_multipliers().minCoeff(), -1e-12);
+    EXPECT_TRUE(qp.equality_multipliers().isZero(0.0));
+  }
+  EXPECT_GT(relaxed, 40);
+}
+
+TEST(LegQp, NonFiniteInputsAreInvalid) {
+  std::mt19937 rng(16);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(true));
+  const double nan = std::nan("");
+  using Mutator = void (*)(Synthetic&, double);
+  const Mutator mutators[] = {
+      [](Synthetic& s, double v) { s.in.waist.pose.translation()[2] = v; },
+      [](Synthetic& s, double v) { s.in.swing_sole.velocity[4] = v; },
+      [](Synthetic& s, double v) { s.in.swing_sole.pose.linear()(1, 1) = v; },
+      [](Synthetic& s, double v) { s.in.q[7] = v; },
+      [](Synthetic& s, double v) { s.in.single_support_phase = v; },
+      [](Synthetic& s, double v) { s.kin.waist_jacobian(3, 5) = v; },
+      [](Synthetic& s, double v) { s.kin.sphere_centers(2, 4) = v; },
+      [](Synthetic& s, double v) { s.kin.sphere_jacobians(7, 11) = v; },
+      [](Synthetic& s, double v) { s.kin.swing_sole_in_support.translation()[0] = v; },
+  };
+  for (const Mutator mutate : mutators) {
+    for (const double bad : {nan, std::numeric_limits<double>::infinity()}) {
+      syn.randomize(rng, true);
+      mutate(syn, bad);
+      const LegQpResult& r = qp.solve(syn.in);
+      EXPECT_EQ(r.status, QpStatus::InvalidInput);
+      EXPECT_TRUE(r.qdot.isZero(0.0));
+      EXPECT_TRUE(r.e.isZero(0.0));
+      EXPECT_TRUE(qp.solution().allFinite());
+    }
+  }
+  LegQpInput none = syn.in;
+  none.kinematics = nullptr;
+  EXPECT_EQ(qp.solve(none).status, QpStatus::InvalidInput);
+  LegKinematics wrong;
+  wrong.resize(4);
+  none.kinematics = &wrong;
+  EXPECT_EQ(qp.solve(none).status, QpStatus::InvalidInput);
+  // Nothing sticks: the next valid input solves normally.
+  int ok = 0;
+  for (int t = 0; t < 20; ++t) {
+    syn.randomize(rng, true);
+    ok += qp.solve(syn.in).status == QpStatus::Ok;
+  }
+  EXPECT_GT(ok, 10);
+}
+
+TEST(LegQp, CoincidentSphereCentresStayFinite) {
+  std::mt19937 rng(17);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  syn.randomize(rng, true);
+  syn.kin.sphere_centers.col(7) = syn.kin.sphere_centers.col(2);
+  const LegQpResult& r = qp.solve(syn.in);
+  EXPECT_NE(r.status, QpStatus::InvalidInput);
+  EXPECT_TRUE(r.qdot.allFinite());
+  EXPECT_TRUE(qp.C().allFinite());
+  EXPECT_TRUE(qp.d().allFinite());
+  EXPECT_NEAR(r.min_distance, -0.1, 1e-12);
+}
+
+TEST(LegQp, SettingsAndModelValidation) {
+  auto field_of = [](const LegQpSettings& s) -> std::string {
+    try {
+      s.validate();
+    } catch (const InvalidArgument& e) {
+      return e.field();
+    }
+    return "";
+  };
+  LegQpSettings s;
+  EXPECT_EQ(field_of(s), "");
+  s.control_period = 0.0;
+  EXPECT_EQ(field_of(s), "control_period");
+  s = {};
+  s.damping = 100.0;  // dt xi = 0.5 > d_i - d_s
+  EXPECT_EQ(field_of(s), "damping");
+  s = {};
+  s.joint_damping = 50.0;  // dt xi_v = 0.25 > q_i - q_s
+  EXPECT_EQ(field_of(s), "joint_damping");
+  s = {};
+  s.task_gain = 300.0;  // K dt > 1
+  EXPECT_EQ(field_of(s), "task_gain");
+  s = {};
+  s.safety_distance = 0.3;
+  EXPECT_EQ(field_of(s), "interaction_distance");
+  s = {};
+  s.stiffness_low = -1.0;
+  EXPECT_EQ(field_of(s), "stiffness_low");
+  s = {};
+  s.waist_height_weight = 0.0;
+  EXPECT_EQ(field_of(s), "waist_height_weight");
+  s = {};
+  s.fallback_task_weight = std::nan("");
+  EXPECT_EQ(field_of(s), "fallback_task_weight");
+  s = {};
+  s.max_iterations = 0;
+  EXPECT_EQ(field_of(s), "max_iterations");
+
+  Synthetic syn;
+  LegQpModel m = syn.model;
+  m.collision_pairs.emplace_back(3, 3);
+  EXPECT_THROW(LegQp(m, LegQpSettings{}), InvalidArgument);
+  m = syn.model;
+  m.collision_pairs.emplace_back(0, 10);
+  EXPECT_THROW(LegQp(m, LegQpSettings{}), InvalidArgument);
+  m = syn.model;
+  m.upper_limits[4] = m.lower_limits[4] + 0.03;  // narrower than 2 q_s
+  try {
+    LegQp qp(m, LegQpSettings{});
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.field(), "upper_limits[4]");
+  }
+  m = syn.model;
+  m.velocity_limits[0] = 0.0;
+  EXPECT_THROW(LegQp(m, LegQpSettings{}), InvalidArgument);
+}
+
+// solve() allocates nothing, whatever path it takes (Ok, fallbacks, invalid input).
+TEST(LegQp, SolveDoesNotAllocate) {
+  std::mt19937 rng(18);
+  for (const bool soft : {false, true}) {
+    Synthetic syn;
+    LegQp qp(syn.model, settings_with(soft));
+    int seen[4] = {0, 0, 0, 0};
+    for (int t = 0; t < 400; ++t) {
+      syn.randomize(rng, t % 2 == 0);
+      if (t % 7 == 0) syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);  // relaxed/hold
+      if (t % 11 == 0) syn.in.q[2] = 2.0;                                                     // hold
+      if (t % 13 == 0) syn.in.waist.velocity[0] = std::nan("");                               // invalid
+      g_allocations = 0;
+      Eigen::internal::set_is_malloc_allowed(false);
+      g_counting = true;
+      const LegQpResult& r = qp.solve(syn.in);
+      g_counting = false;
+      Eigen::internal::set_is_malloc_allowed(true);
+      ASSERT_EQ(g_allocations, 0) << "status " << to_string(r.status) << " at trial " << t;
+      ++seen[static_cast<int>(r.status)];
+    }
+    for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 0) << to_string(static_cast<QpStatus>(k));
+  }
+  // The counter works.
+  g_allocations = 0;
+  g_counting = true;
+  void* p = std::malloc(16);
+  g_counting = false;
+  std::free(p);
+  EXPECT_EQ(g_allocations, 1);
+}

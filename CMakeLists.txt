@@ -36,7 +36,8 @@ target_include_directories(legmotion PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(legmotion PUBLIC Eigen3::Eigen PRIVATE pinocchio::pinocchio eiquadprog::eiquadprog)
 target_compile_options(legmotion PRIVATE -Wall -Wextra)
-target_compile_definitions(legmotion PUBLIC EIGEN_MPL2_ONLY)
+# No OpenMP threads in the control cycle (Pinocchio's target brings -fopenmp).
+target_compile_definitions(legmotion PUBLIC EIGEN_MPL2_ONLY PRIVATE EIGEN_DONT_PARALLELIZE)
 
 # ---- Python extension
 if(LEGMOTION_BUILD_PYTHON)

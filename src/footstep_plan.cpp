@@ -46,9 +46,12 @@ void FootstepPlan::push_back(const Footstep& step) {
 }
 
 void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
-  const std::string f = "footsteps[" + std::to_string(i) + "]";
-  if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
-  require_pose(pose, f);
+  // Called every cycle by the landing modification: no string is built unless it fails.
+  if (i >= steps_.size() || !std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw)) {
+    const std::string f = "footsteps[" + std::to_string(i) + "]";
+    if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
+    require_pose(pose, f);
+  }
   steps_[i].pose = pose;
 }
 

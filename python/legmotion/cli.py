@@ -8,6 +8,7 @@ not complete (the files are written, with ``success: false`` and the reason in `
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import List, Optional
 
@@ -79,9 +80,30 @@ def _summary(result) -> str:
             f"  written to {result.out_dir}")
 
 
+def _out_dir_problem(path: str) -> Optional[str]:
+    """Why DIR cannot receive the run, or None (checked before anything runs)."""
+    path = os.path.abspath(path)
+    if os.path.exists(path):
+        if not os.path.isdir(path):
+            return "exists and is not a directory"
+        if not os.access(path, os.W_OK | os.X_OK):
+            return "is not writable"
+        return None
+    parent = os.path.dirname(path)
+    while parent and not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if parent and (not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK)):
+        return f"cannot be created in {parent}"
+    return None
+
+
 def _run(args) -> int:
     from legmotion.scenario import ScenarioError, load_scenario
 
+    problem = _out_dir_problem(args.out)
+    if problem:
+        sys.stderr.write(f"--out: {args.out} {problem}\n")
+        return EXIT_REFUSED
     try:
         scenario = load_scenario(args.scenario)
         from legmotion.run import execute_run, prepare_run

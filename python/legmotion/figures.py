@@ -20,10 +20,10 @@ redraws them from a run directory alone.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
-import tempfile
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -41,19 +41,12 @@ _BUDGET_US = 3000.0  # the paper's real-time budget for the generator on HRP-2 [
 
 
 def _save(fig: Figure, path: str) -> None:
+    from legmotion.run import write_file_atomic
+
     FigureCanvasAgg(fig)
-    folder = os.path.dirname(path)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=_DPI)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=_DPI)
+    write_file_atomic(path, buf.getvalue())
 
 
 def _phase_boundaries(t: np.ndarray, support: Sequence[str]) -> List[float]:
@@ -161,31 +154,55 @@ def _knee_velocity_ratio(cols, report, joint_names, vmax, path):
     _save(fig, path)
 
 
-def _knee_pairs(report: dict) -> List[int]:
-    """Indices of the collision pairs between spheres on the two shanks (links moved by the
-    knee joints)."""
+def _sphere_groups(report: dict) -> Tuple[List[int], List[int]]:
+    """(knee pairs, foot pairs): indices of the collision pairs between the two shanks' spheres
+    nearest the knee (two per shank), and between spheres on the two feet.
+
+    A sphere is on a shank when its link moves with the knee joint (the 4th joint of the leg
+    chain) and on a foot when its link moves with the ankle roll joint (the 6th)."""
     robot = report.get("robot") or {}
     spheres = robot.get("collision_spheres") or []
     pairs = robot.get("collision_pairs") or []
     names = robot.get("joint_names") or []
-    link_of = {s["name"]: s["link"] for s in spheres}
-    shank_links = set()
+    by_name = {s["name"]: s for s in spheres}
+    group = {}
     try:
         import pinocchio as pin
 
         model = pin.buildModelFromUrdf(robot["urdf"])
-        knees = [names[i] for i in _knee_indices(names)]
-        knee_ids = {model.getJointId(k) for k in knees if model.existJointName(k)}
+        joint_group = {}
+        for leg in (0, 6):
+            if leg + 5 < len(names):
+                joint_group[model.getJointId(names[leg + 3])] = ("shank", leg)
+                joint_group[model.getJointId(names[leg + 5])] = ("foot", leg)
         for s in spheres:
             if model.existFrame(s["link"]):
-                if model.frames[model.getFrameId(s["link"])].parentJoint in knee_ids:
-                    shank_links.add(s["link"])
+                g = joint_group.get(model.frames[model.getFrameId(s["link"])].parentJoint)
+                if g:
+                    group[s["name"]] = g
     except Exception:  # noqa: BLE001 - fall back on the names
-        shank_links = {s["link"] for s in spheres
-                       if "shank" in s["name"].lower() or "knee" in s["name"].lower()}
-    return [k for k, (a, b) in enumerate(pairs)
-            if link_of.get(a) in shank_links and link_of.get(b) in shank_links
-            and link_of.get(a) != link_of.get(b)]
+        for s in spheres:
+            low = s["name"].lower()
+            leg = 0 if low.startswith("r") else 6
+            if "shank" in low or "knee" in low:
+                group[s["name"]] = ("shank", leg)
+            elif "foot" in low or "heel" in low or "toe" in low:
+                group[s["name"]] = ("foot", leg)
+    knee_spheres = set()
+    for leg in (0, 6):
+        shank = [n for n, g in group.items() if g == ("shank", leg)]
+        shank.sort(key=lambda n: float(np.linalg.norm(by_name[n]["center"])))
+        knee_spheres.update(shank[:2])
+    knee, foot = [], []
+    for k, (a, b) in enumerate(pairs):
+        ga, gb = group.get(a), group.get(b)
+        if not ga or not gb or ga[1] == gb[1]:
+            continue
+        if a in knee_spheres and b in knee_spheres:
+            knee.append(k)
+        elif ga[0] == gb[0] == "foot":
+            foot.append(k)
+    return knee, foot
 
 
 def _distances(cols, report, pair_distances, path):
@@ -195,9 +212,14 @@ def _distances(cols, report, pair_distances, path):
     robot = report.get("robot") or {}
     pairs = robot.get("collision_pairs") or []
     if pair_distances is not None and pair_distances.size and len(pairs) == pair_distances.shape[1]:
-        for k in _knee_pairs(report):
+        knee, foot = _sphere_groups(report)
+        if foot:
+            ax.plot(t, np.min(pair_distances[:, foot], axis=1), color="tab:blue", linewidth=1.2,
+                    label="feet (minimum over foot pairs)")
+        for k, style in zip(knee, ("-", "--", "-.", ":")):
             a, b = pairs[k]
-            ax.plot(t, pair_distances[:, k], linewidth=0.8, alpha=0.8, label=f"{a} - {b}")
+            ax.plot(t, pair_distances[:, k], color="tab:green", linestyle=style, linewidth=0.9,
+                    label=f"knees: {a} - {b}")
     ax.plot(t, cols["min_distance"], color="k", linewidth=1.8, label="minimum over all pairs")
     ds = robot.get("safety_distance")
     if ds is not None:
@@ -207,7 +229,7 @@ def _distances(cols, report, pair_distances, path):
     ax.set_ylabel("distance between sphere surfaces [m]")
     ax.grid(True, linewidth=0.3)
     ax.legend(loc="upper right", fontsize=7, ncol=2)
-    ax.set_title(_title(report, "Distances of the collision pairs (thin: pairs of knee spheres)"),
+    ax.set_title(_title(report, "Distances of the collision pairs (dotted verticals: SS/DS)"),
                  fontsize=10)
     fig.tight_layout()
     _save(fig, path)
@@ -239,18 +261,19 @@ def _cycle_time(cols, report, path):
         total = cols["time_us_total"][1:]
         for stage, color in (("qp", "tab:blue"), ("kinematics", "tab:green"), ("cog", "tab:orange")):
             key = f"time_us_{stage}"
-            if key in cols:
+            if key in cols and np.any(cols[key][1:] > 0):
                 ax.plot(t, cols[key][1:], color=color, linewidth=0.6, alpha=0.8, label=stage)
         ax.plot(t, total, color="k", linewidth=0.9, label="total")
         finite = total[np.isfinite(total)]
         if finite.size:
-            ax.text(0.01, 0.97, f"median {np.median(finite):.1f} us, p99 "
-                    f"{np.percentile(finite, 99):.1f} us, max {np.max(finite):.1f} us "
-                    f"(budget {_BUDGET_US / 1000:g} ms)", transform=ax.transAxes, va="top",
-                    fontsize=8)
+            ax.text(0.01, 0.03, f"median {np.median(finite):.1f} us, p99 "
+                    f"{np.percentile(finite, 99):.1f} us, max {np.max(finite):.1f} us",
+                    transform=ax.transAxes, va="bottom", fontsize=8)
+        ax.axhline(_BUDGET_US, color="tab:red", linestyle="--", linewidth=1.0,
+                   label=f"real-time budget {_BUDGET_US / 1000:g} ms")
+        ax.set_yscale("log")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("computation time per cycle [us]")
-    ax.set_ylim(bottom=0.0)
     ax.grid(True, linewidth=0.3)
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(_title(report, "Computation time of the pattern generator"), fontsize=10)

@@ -28,12 +28,13 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from legmotion.multibody_zmp import MultibodyModel, quaternions_from_rotations
 from legmotion.scenario import Scenario, ScenarioError, load_scenario
 
 __all__ = ["RunResult", "PreparedRun", "prepare_run", "run_scenario", "execute_run",
-           "TRAJECTORY_FILE", "FOOTPRINTS_FILE", "REPORT_FILE", "FIGURES_DIR",
+           "write_file_atomic", "TRAJECTORY_FILE", "FOOTPRINTS_FILE", "REPORT_FILE", "FIGURES_DIR",
            "trajectory_columns"]
 
 TRAJECTORY_FILE = "trajectory.csv"
@@ -134,13 +135,16 @@ def _settings_from(scenario: Scenario, core) -> Any:
 
 
 def _settings_dict(settings) -> Dict[str, Any]:
+    """Every plain field of the generator settings, as used."""
     out = {}
-    for name in ("control_period", "collision_avoidance", "joint_limits", "minkowski_planner",
-                 "landing_modification", "soft_waist_height", "safety_distance",
-                 "interaction_distance", "damping", "foot_margin", "landing_tolerance"):
-        if hasattr(settings, name):
-            value = getattr(settings, name)
-            out[name] = value if isinstance(value, bool) else float(value)
+    for name in sorted(dir(settings)):
+        if name.startswith("_"):
+            continue
+        value = getattr(settings, name)
+        if isinstance(value, bool):
+            out[name] = value
+        elif isinstance(value, (int, float)):
+            out[name] = float(value)
     return out
 
 
@@ -162,7 +166,6 @@ def nominal_stance(robot_config, info: Dict[str, Any], multibody: MultibodyModel
         q = np.zeros(len(names))
     qs = multibody.configurations(np.eye(4)[None], q[None])
     soles = info["sole_frames"]
-    import pinocchio as pin
     pin.framesForwardKinematics(multibody.model, multibody.data, qs[0])
     poses = {}
     for side in ("left", "right"):
@@ -239,18 +242,32 @@ def prepare_run(scenario: Scenario, robot=None, generator_class: Optional[Callab
 class _Recorder:
     """Copies each cycle's output (the generator reuses its output object)."""
 
-    def __init__(self):
+    def __init__(self, swing_sides: Sequence[str]):
+        self.swing_sides = list(swing_sides)
         self.rows: Dict[str, list] = {k: [] for k in (
-            "t", "support", "phase", "step", "q", "qdot", "waist", "lsole", "rsole", "cog",
+            "t", "support", "generator_support", "phase", "step", "q", "qdot", "waist", "lsole", "rsole", "cog",
             "zmp_ref", "zmp_plan", "waist_reference", "swing_reference", "relaxation",
             "min_distance", "qp_status", "footprints_changed", "time_us")}
 
     def add(self, out) -> None:
         r = self.rows
         r["t"].append(float(out.t))
-        r["support"].append("double" if bool(out.double_support) else _side_name(out.support))
-        r["phase"].append(_PHASE_NAMES.get(_enum_name(out.phase.kind), _enum_name(out.phase.kind)))
-        r["step"].append(int(out.phase.step))
+        phase = _PHASE_NAMES.get(_enum_name(out.phase.kind), _enum_name(out.phase.kind))
+        step = int(out.phase.step)
+        own = "double" if bool(out.double_support) else _side_name(out.support)
+        # The support column follows the phase of the row's time: in single support the foot
+        # that does not swing. The generator's own field (the frame of the cycle's QP) is kept
+        # in generator_support.
+        if phase == "single" and 0 <= step < len(self.swing_sides):
+            support = "right" if self.swing_sides[step] == "left" else "left"
+        elif phase == "single":
+            support = own
+        else:
+            support = "double"
+        r["support"].append(support)
+        r["generator_support"].append(_side_name(out.support))
+        r["phase"].append(phase)
+        r["step"].append(step)
         for key, attr in (("q", "q"), ("qdot", "qdot"), ("waist", "waist"), ("lsole", "left_sole"),
                           ("rsole", "right_sole"), ("cog", "cog"), ("zmp_ref", "zmp_ref"),
                           ("zmp_plan", "zmp_plan"), ("waist_reference", "waist_reference"),
@@ -268,7 +285,7 @@ class _Recorder:
     def arrays(self) -> Dict[str, np.ndarray]:
         out = {}
         for k, v in self.rows.items():
-            if k in ("support", "phase", "qp_status"):
+            if k in ("support", "generator_support", "phase", "qp_status"):
                 out[k] = np.array(v, dtype=object)
             else:
                 out[k] = np.array(v)
@@ -310,7 +327,7 @@ def _simulate(prep: PreparedRun, progress: bool):
     gen = prep.generator
     core = _core()
     dt = sc.control_period
-    rec = _Recorder()
+    rec = _Recorder([f.side for f in sc.footsteps])
     rec.add(gen.output())
     pending = list(sc.events)
     event_log: List[Dict[str, Any]] = []
@@ -326,17 +343,22 @@ def _simulate(prep: PreparedRun, progress: bool):
                 failure = f"the walk did not finish by t = {rec.rows['t'][-1]:.3f} s " \
                           f"(end of the timeline {sc.end_time:.3f} s)"
                 break
+            # Events apply in the cycle that produces the first row at or after their time.
             t_next = (k + 1) * dt
+            this_cycle = []
             while pending and pending[0].time <= t_next + 1e-9:
                 ev = pending.pop(0)
                 status = gen.change_footstep(ev.step, core.Pose2(ev.x, ev.y, ev.yaw))
-                event_log.append({"time": ev.time, "step": ev.step, "x": ev.x, "y": ev.y,
-                                  "yaw_deg": ev.yaw_deg, "applied_at": t_next,
-                                  "status": _CHANGE_NAMES.get(_enum_name(status),
-                                                              _enum_name(status).lower())})
+                entry = {"time": ev.time, "step": ev.step, "x": ev.x, "y": ev.y,
+                         "yaw_deg": ev.yaw_deg, "applied_at": t_next,
+                         "status": _CHANGE_NAMES.get(_enum_name(status), _enum_name(status).lower())}
+                event_log.append(entry)
+                this_cycle.append(entry)
             t_before = rec.rows["t"][-1]
             out = gen.step()
             k += 1
+            for entry in this_cycle:
+                entry["applied_at"] = float(out.t)  # the time of the row this cycle wrote
             if float(out.t) > t_before + 1e-12:
                 rec.add(out)
             elif not gen.failure():
@@ -366,7 +388,15 @@ def _simulate(prep: PreparedRun, progress: bool):
 # Files
 
 
-def _write_atomic(path: str, data) -> None:
+def _file_mode() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def write_file_atomic(path: str, data) -> None:
+    """Writes ``data`` (str or bytes) to ``path`` whole or not at all: a temporary file in the
+    same folder, renamed over ``path``."""
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
     try:
@@ -374,6 +404,7 @@ def _write_atomic(path: str, data) -> None:
             f.write(data.encode("utf-8") if isinstance(data, str) else data)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, _file_mode())  # mkstemp creates 0600
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -409,7 +440,7 @@ def trajectory_columns(joint_names: Sequence[str]) -> List[str]:
     cols += ["cog_x", "cog_y", "cog_z", "zmp_ref_x", "zmp_ref_y", "zmp_plan_x", "zmp_plan_y",
              "zmp_x", "zmp_y", "min_distance", "qp_status"]
     # extra columns
-    cols += ["phase", "step"] + [f"qdot_{j}" for j in joint_names]
+    cols += ["phase", "step", "generator_support"] + [f"qdot_{j}" for j in joint_names]
     cols += ["waist_ref_x", "waist_ref_y", "waist_ref_z", "swing_ref_x", "swing_ref_y",
              "swing_ref_z", "relaxation_0", "relaxation_1", "relaxation_2", "footprints_changed"]
     cols += [f"time_us_{s}" for s in STAGES]
@@ -443,6 +474,7 @@ def _build_columns(data: Dict[str, np.ndarray], zmp: np.ndarray, joint_names) ->
     cols["qp_status"] = data["qp_status"]
     cols["phase"] = data["phase"]
     cols["step"] = data["step"]
+    cols["generator_support"] = data["generator_support"]
     for j, name in enumerate(joint_names):
         cols[f"qdot_{name}"] = qd[:, j]
     for i, a in enumerate("xyz"):
@@ -614,6 +646,11 @@ def execute_run(prep: PreparedRun, out_dir: str, progress: bool = True,
     cols = _build_columns(data, zmp, joint_names)
     footprints, fp_warnings = _footprints(prep, event_log)
     warnings += fp_warnings
+    lag = int(sum(1 for p, a, b in zip(data["phase"], data["support"], data["generator_support"])
+                  if p == "single" and a != b))
+    if lag:
+        warnings.append(f"{lag} single-support rows where the generator's support field is not the "
+                        "foot that stays down (support column written from the phase)")
 
     metrics = _metrics(data, cols, mb.velocity_limits, pair_dist, zmp, footprints, joint_names)
     robot = {k: info[k] for k in ("name", "urdf", "root_link", "joint_names", "locked_joints",
@@ -649,10 +686,10 @@ def execute_run(prep: PreparedRun, out_dir: str, progress: bool = True,
     written = []
     header = trajectory_columns(joint_names)
     path = os.path.join(out_dir, TRAJECTORY_FILE)
-    _write_atomic(path, _format_csv(cols, header))
+    write_file_atomic(path, _format_csv(cols, header))
     written.append(path)
     path = os.path.join(out_dir, FOOTPRINTS_FILE)
-    _write_atomic(path, _dump_json(footprints))
+    write_file_atomic(path, _dump_json(footprints))
     written.append(path)
 
     if figures:
@@ -669,7 +706,7 @@ def execute_run(prep: PreparedRun, out_dir: str, progress: bool = True,
     report["wall_time_s"]["total"] = _time.perf_counter() - wall
     report["warnings"] = warnings
     path = os.path.join(out_dir, REPORT_FILE)
-    _write_atomic(path, _dump_json(report))
+    write_file_atomic(path, _dump_json(report))
     written.append(path)
     return RunResult(success=failure is None, failure=failure, exit_code=0 if failure is None else 1,
                      out_dir=out_dir, report=report, files=written, cycles=n)

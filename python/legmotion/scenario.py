@@ -444,9 +444,10 @@ def _parse_generator(node: _Node) -> GeneratorOptions:
 
 
 def _resolve_robot(node: _Node, base_dir: Optional[str]) -> Tuple[str, str]:
-    given = node.text("robot", required=True).strip()
-    if not given:
-        raise node.err("robot", "must name a bundled robot or a robot config file, got ''")
+    given = node.raw("robot", required=True)
+    if not isinstance(given, str) or not given.strip():
+        raise node.err("robot", f"must name a bundled robot or a robot config file, got {_show(given)}")
+    given = given.strip()
     looks_like_path = ("/" in given or os.sep in given or given.lower().endswith(_ROBOT_FILE_SUFFIXES))
     if not looks_like_path:
         return given, given
@@ -532,7 +533,7 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
         if time < 0.0:
             raise node.err("time", f"must be non-negative, got {time!r} s")
         if time > end + _TIME_TOLERANCE:
-            raise node.err("time", f"is after the end of the walk ({end!r} s), got {time!r} s")
+            raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time!r} s")
         step = node.integer("step", required=True)
         if not 0 <= step < len(steps):
             raise node.err("step", f"no footstep {step}: footsteps has indices 0..{len(steps) - 1}")

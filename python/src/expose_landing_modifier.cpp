@@ -1,5 +1,25 @@
+#include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 
-namespace nb = nanobind;
+#include "legmotion/landing/landing_modifier.hpp"
 
-void expose_landing_modifier(nb::module_& m) { (void)m; }
+namespace nb = nanobind;
+using namespace legmotion;
+
+void expose_landing_modifier(nb::module_& m) {
+  nb::class_<OverlapResult>(m, "OverlapResult")
+      .def(nb::init<>())
+      .def_rw("modified", &OverlapResult::modified)
+      .def_prop_ro("translation", [](const OverlapResult& r) -> Eigen::Vector2d { return r.translation; })
+      .def_rw("landing", &OverlapResult::landing);
+
+  m.attr("kOverlapEpsilon") = kOverlapEpsilon;
+  m.def("resolve_overlap", &resolve_overlap, nb::arg("support_sole"), nb::arg("landing"),
+        nb::arg("sole_polygon"), nb::arg("foot_margin"),
+        "Section V-A: moves the landing out of the support sole by the minimum translation.");
+  m.def("apply_relaxation_feedback", &apply_relaxation_feedback, nb::arg("landing"),
+        nb::arg("support_yaw"), nb::arg("e_xy"), nb::arg("dt"),
+        "Eq. (10)-(11): landing - R_z(support_yaw) [e_x, e_y] dt.");
+  m.def("resolve_plan_overlaps", &resolve_plan_overlaps, nb::arg("plan"), nb::arg("sole_polygon"),
+        nb::arg("foot_margin"), "Section V-A on every footstep of a plan; returns the count moved.");
+}

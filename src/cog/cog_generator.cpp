@@ -74,7 +74,7 @@ void CogGenerator::update_yaw() {
   const double goal = mean_yaw(support_yaw, step.pose.yaw);
   const double target = yaw_ + wrap_angle(goal - yaw_);
   const double T = ph.t_end - t;
-  if (T <= dt) {
+  if (T <= dt * (1.0 + 1e-9)) {  // the landing falls within this period
     yaw_ = target;
     yaw_rate_ = 0.0;
     yaw_acc_ = 0.0;

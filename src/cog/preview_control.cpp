@@ -47,7 +47,7 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
   Qt_.setZero();
   Qt_(0, 0) = settings_.weight_zmp;
   const double R = settings_.weight_input;
-  Vector4d It = Vector4d::Unit(0);
+  const Vector4d It = Vector4d::Unit(0);
   Eigen::Matrix<double, 4, 3> Ft;
   Ft.row(0) = C_ * A_;
   Ft.bottomRows<3>() = A_;

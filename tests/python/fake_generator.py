@@ -518,6 +518,7 @@ class PatternGenerator:
     def footprints(self):
         return list(self._footprints)
 
+    @property
     def settings(self):
         return self._settings
 

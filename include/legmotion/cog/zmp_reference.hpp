@@ -14,8 +14,8 @@
 // Standing still for the first half of the initial double support lets the COG start from rest;
 // reaching c_f when the final double support begins leaves all of it for the COG to come to rest
 // (the closed loop's slowest pole has a time constant of about 0.3 s with the default settings).
-// An empty plan stands at c_0. Every query reads the plan, so a
-// changed landing pose or an appended footstep shows at once.
+// An empty plan stands at c_0. Every query reads the plan, so a changed landing pose or an appended
+// footstep shows at once.
 #pragma once
 
 #include <cstddef>

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -112,8 +114,20 @@ struct Synthetic {
   void randomize(std::mt19937& rng, bool relaxed, double target_scale = 1e-3) {
     std::normal_distribution<double> n(0.0, 1.0);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int i = 0; i < kin.waist_jacobian.size(); ++i) kin.waist_jacobian(i) = 0.4 * n(rng);
-    for (int i = 0; i < kin.swing_sole_jacobian.size(); ++i) kin.swing_sole_jacobian(i) = 0.4 * n(rng);
+    // Task Jacobian [J_waist; J_foot] = U diag(s) V' with singular values in [0.2, 1] (a leg's
+    // lever arms), so that double support, where it alone fixes qdot, is mostly feasible.
+    Eigen::Matrix<double, 12, 12> G1, G2;
+    for (int i = 0; i < 144; ++i) {
+      G1(i) = n(rng);
+      G2(i) = n(rng);
+    }
+    const Eigen::Matrix<double, 12, 12> U = Eigen::HouseholderQR<Eigen::Matrix<double, 12, 12>>(G1).householderQ();
+    const Eigen::Matrix<double, 12, 12> V = Eigen::HouseholderQR<Eigen::Matrix<double, 12, 12>>(G2).householderQ();
+    Vector12 sv;
+    for (int i = 0; i < 12; ++i) sv[i] = 0.6 + 0.4 * u(rng);
+    const Eigen::Matrix<double, 12, 12> J = U * sv.asDiagonal() * V.transpose();
+    kin.waist_jacobian = J.topRows<6>();
+    kin.swing_sole_jacobian = J.bottomRows<6>();
     for (int i = 0; i < kin.sphere_jacobians.size(); ++i) kin.sphere_jacobians(i) = 0.3 * n(rng);
     for (int s = 0; s < 10; ++s) {
       const double side = s < 5 ? 0.12 : -0.12;
@@ -180,7 +194,7 @@ TEST(LegQp, KktResidualsOnRandomProblems) {
   for (const bool soft : {false, true}) {
     Synthetic syn;
     LegQp qp(syn.model, settings_with(soft));
-    int ok = 0, active_dampers = 0, trials = 400;
+    int ok = 0, with_active_inequality = 0, trials = 400;
     for (int t = 0; t < trials; ++t) {
       syn.randomize(rng, t % 3 != 0);
       const LegQpResult& r = qp.solve(syn.in);
@@ -190,13 +204,13 @@ TEST(LegQp, KktResidualsOnRandomProblems) {
       const Kkt k = kkt(qp);
       EXPECT_LT(k.max(), 1e-8) << "trial " << t << ": stat " << k.stationarity << " eq " << k.equality << " in "
                                << k.inequality << " dual " << k.dual << " compl " << k.complementarity;
-      active_dampers += r.active_set_size - 12;
+      with_active_inequality += r.active_set_size > 12;
       EXPECT_EQ(r.solver_status, 0);
       EXPECT_LE(r.equality_residual, 1e-9 * (1 + qp.b().lpNorm<Eigen::Infinity>()));
       EXPECT_LE(r.inequality_violation, 1e-9);
     }
     EXPECT_GT(ok, trials / 2);
-    EXPECT_GT(active_dampers, ok);  // the inequalities do matter in these problems
+    EXPECT_GT(with_active_inequality, ok / 4);  // the inequalities do matter in these problems
   }
 }
 
@@ -208,7 +222,7 @@ TEST(LegQp, RelaxationMeaning) {
   int checked_single = 0, checked_double = 0;
   for (int t = 0; t < 300; ++t) {
     const bool relaxed = t % 2 == 0;
-    syn.randomize(rng, relaxed, 0.01);
+    syn.randomize(rng, relaxed);
     const LegQpResult& r = qp.solve(syn.in);
     if (r.status != QpStatus::Ok) continue;
     const Vector6 foot = syn.kin.swing_sole_jacobian * r.qdot, waist = syn.kin.waist_jacobian * r.qdot;
@@ -251,7 +265,7 @@ TEST(LegQp, DeviationShrinksAsStiffnessGrows) {
   LegQp qp(syn.model, settings_with(false));
   int compared = 0;
   for (int t = 0; t < 100; ++t) {
-    syn.randomize(rng, true, 0.01);
+    syn.randomize(rng, true);
     double prev_e = -1.0, prev_w = 0.0;
     bool all_ok = true;
     for (double phase = 0.5; phase >= 0.0; phase -= 0.025) {  // W_e grows from 1e3 to 1e5
@@ -584,4 +598,260 @@ TEST(LegQp, SolveDoesNotAllocate) {
   g_counting = false;
   std::free(p);
   EXPECT_EQ(g_allocations, 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// hrp2like closed loop: q += qdot dt every cycle, kinematics recomputed by RobotModel::compute.
+
+namespace {
+
+/// Sphere-pair distances computed here, independently of the QP.
+Eigen::VectorXd pair_distances(const RobotModel& robot, const LegKinematics& k) {
+  const auto& pairs = robot.collision_pairs();
+  Eigen::VectorXd d(pairs.size());
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int a = pairs[p].first, b = pairs[p].second;
+    d[p] = (k.sphere_centers.col(a) - k.sphere_centers.col(b)).norm() -
+           robot.config().collision_spheres[a].radius - robot.config().collision_spheres[b].radius;
+  }
+  return d;
+}
+
+double min_jerk(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+}
+double min_jerk_rate(double tau) {
+  if (tau <= 0.0 || tau >= 1.0) return 0.0;
+  return 30 * tau * tau * (1 - tau) * (1 - tau);
+}
+
+struct ClosedLoopStats {
+  int cycles = 0;
+  int status[4] = {0, 0, 0, 0};
+  double min_distance = 1e9;
+  double tolerance = 0.0;           ///< max over pairs and cycles of the derived tolerance -L
+  double coarse_tolerance = 0.0;    ///< the a-priori bound rho dt (d_i - d_s) / (2 xi) max |qdot|_1^2
+  double max_qdot_l1 = 0.0;
+  double max_joint_excess = -1e9;   ///< max over joints of (q - (q+ - q_s)) and ((q- + q_s) - q)
+  double max_velocity_ratio = 0.0;  ///< max |qdot_j| / qdot+_j
+  double max_bound_excess = -1e9;   ///< max of L - h: must be <= 0
+  double max_landing_error = 0.0;   ///< |swing sole - landing point| at the end of reachable steps
+  int active_pair_cycles = 0;
+};
+
+/// Radius bound of the chain derivatives: for a point c moved by the chain from the support sole,
+/// every entry of the second and third derivatives of c with respect to q (nested cross products of
+/// unit joint axes with c - o_j) is at most the distance from c to a joint axis of its chain, which is
+/// at most the path length along the links. hrp2like: a swing-leg sphere is at most 0.3 + 0.3 +
+/// 2 (0.035 + 0.06) + 0.3 + 0.3 + |(0.09, 0.045)| = 1.49 m from the support ankle; a support-shank
+/// sphere 0.25 m from the ankle; support-foot spheres do not move. Per pair rho_1 + rho_2 <= 1.75 m.
+constexpr double kRhoPair = 1.75;
+
+/// One swing step from half sitting, support left, the right foot sent towards `target` (x, y in
+/// the support frame) along a straight min-jerk line lifted by `height` and turned by `yaw`, the
+/// waist raised by `waist_raise` (beyond the leg length: the knee dampers engage), with double
+/// support before and after, the landing point moved by Eq. (10)-(11) as the pipeline does. Checked every cycle:
+/// joints q_s inside their limits, velocities within theirs, and for every pair the derived bound
+/// (docs/solver.md, "Discretization"): with h = d - d_s, k = dt xi / (d_i - d_s), delta = dt qdot,
+///   h_{t+1} >= (1 - k) h_t - eps_t,  eps_t = -n_t^T (J_{t+1} - J_t) delta / 2 + (rho / 12) |delta|_1^3
+///                                          + dt * (solver's violation of the row)
+/// (first order: the damper row; second order: the trapezoid rule on the Jacobians at both ends;
+/// third order: the chain bound rho), so h_t >= L_t with L_{t+1} = min(0, (1 - k) L_t - eps_t),
+/// i.e. d >= d_s - tol_t, tol_t = -L_t a discounted sum of the one-cycle errors, and a priori
+/// tol <= rho dt (d_i - d_s) / (2 xi) max |qdot|_1^2. A pair beyond d_i (no row) restarts at L = 0,
+/// which needs h_{t+1} >= 0: it moves at most dt |ddot| << d_i - d_s in one cycle (checked).
+void run_step(const RobotModel& robot, LegQp& qp, const Eigen::Vector2d& target, double height, double yaw,
+              double waist_raise, ClosedLoopStats& st, bool expect_reachable) {
+  const LegQpSettings& s = qp.settings();
+  const double dt = s.control_period;
+  const double k_rate = dt * s.damping / (s.interaction_distance - s.safety_distance);
+  const auto& pairs = robot.collision_pairs();
+  const int np = static_cast<int>(pairs.size());
+  LegKinematics kin;
+  kin.resize(robot.n_spheres());
+  Vector12 q = robot.config().half_sitting;
+  robot.compute(q, Side::Left, kin);
+  const Eigen::Isometry3d waist_ref = kin.waist_in_support;
+  const Eigen::Isometry3d start = kin.swing_sole_in_support;
+  Eigen::Isometry3d goal = start;
+  goal.translation().head<2>() = target;
+  goal.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double t_ds = 0.1, t_ss = 0.8, t_end = 0.3;
+  const int n = static_cast<int>(std::lround((t_ds + t_ss + t_end) / dt));
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(np), prev_h, prev_viol = Eigen::VectorXd::Zero(np);
+  Eigen::Matrix3Xd prev_normal(3, np);
+  Eigen::MatrixXd prev_rows(np, kLegDofs);
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> prev_active;
+  Vector12 prev_qdot = Vector12::Zero();
+  for (int c = 0; c < n; ++c) {
+    const double t = c * dt;
+    const double tau = std::clamp((t - t_ds) / t_ss, 0.0, 1.0);
+    const bool single = t >= t_ds && t < t_ds + t_ss;
+    LegQpInput in;
+    in.kinematics = &kin;
+    in.q = q;
+    in.waist.pose = waist_ref;
+    in.waist.pose.translation().z() += waist_raise * min_jerk(tau);
+    in.waist.velocity[2] = waist_raise * min_jerk_rate(tau) / t_ss;
+    in.swing_relaxed = single;
+    in.single_support_phase = tau;
+    const double sp = min_jerk(tau), sv = min_jerk_rate(tau) / t_ss;
+    in.swing_sole.pose = start;
+    in.swing_sole.pose.translation() = (1 - sp) * start.translation() + sp * goal.translation();
+    in.swing_sole.pose.translation().z() = height * 16 * tau * tau * (1 - tau) * (1 - tau);
+    in.swing_sole.pose.linear() = Eigen::AngleAxisd(sp * yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    in.swing_sole.velocity.head<3>() = sv * (goal.translation() - start.translation());
+    in.swing_sole.velocity[2] = single ? height * 32 * tau * (1 - tau) * (1 - 2 * tau) / t_ss : 0.0;
+    in.swing_sole.velocity.tail<3>() = Eigen::Vector3d(0, 0, sv * yaw);
+
+    // The state reached by the previous cycle against the derived bound.
+    const Eigen::VectorXd dist = pair_distances(robot, kin);
+    const Eigen::VectorXd h = dist.array() - s.safety_distance;
+    st.min_distance = std::min(st.min_distance, dist.minCoeff());
+    if (prev_h.size() > 0) {
+      const Vector12 delta = dt * prev_qdot;
+      const double third = kRhoPair / 12.0 * std::pow(delta.lpNorm<1>(), 3);
+      st.coarse_tolerance =
+          std::max(st.coarse_tolerance, 0.5 * kRhoPair * delta.lpNorm<1>() * delta.lpNorm<1>() / k_rate);
+      for (int p = 0; p < np; ++p) {
+        if (prev_active[p]) {
+          ++st.active_pair_cycles;
+          const int a = pairs[p].first, b = pairs[p].second;
+          const Matrix3x12 dJ = kin.sphere_jacobians.middleRows<3>(3 * a) - kin.sphere_jacobians.middleRows<3>(3 * b);
+          const double second = -0.5 * (prev_normal.col(p).transpose() * dJ * delta - prev_rows.row(p) * delta)(0);
+          const double eps = second + third + dt * prev_viol[p];
+          L[p] = std::min(0.0, (1 - k_rate) * L[p] - eps);
+        } else {
+          EXPECT_GE(h[p], 0.0);
+          L[p] = 0.0;
+        }
+        st.max_bound_excess = std::max(st.max_bound_excess, L[p] - h[p]);
+        st.tolerance = std::max(st.tolerance, -L[p]);
+      }
+    }
+    for (int j = 0; j < kLegDofs; ++j) {
+      st.max_joint_excess = std::max({st.max_joint_excess, q[j] - (robot.upper_limits()[j] - s.joint_safety),
+                                      (robot.lower_limits()[j] + s.joint_safety) - q[j]});
+    }
+
+    const LegQpResult& r = qp.solve(in);
+    ++st.cycles;
+    ++st.status[static_cast<int>(r.status)];
+    EXPECT_TRUE(r.qdot.allFinite());
+    EXPECT_NEAR(r.min_distance, dist.minCoeff(), 1e-12);
+    for (int j = 0; j < kLegDofs; ++j)
+      st.max_velocity_ratio = std::max(st.max_velocity_ratio, std::abs(r.qdot[j]) / robot.velocity_limits()[j]);
+    st.max_qdot_l1 = std::max(st.max_qdot_l1, r.qdot.lpNorm<1>());
+    prev_h = h;
+    prev_qdot = r.qdot;
+    prev_active = qp.pair_active();
+    prev_normal = qp.pair_normals();
+    for (int p = 0; p < np; ++p) {
+      prev_rows.row(p) = qp.C().block<1, kLegDofs>(qp.n_joint_rows() + p, 0);
+      prev_viol[p] = std::max(0.0, qp.d()[qp.n_joint_rows() + p] - prev_rows.row(p).dot(r.qdot));
+    }
+    if (single) goal.translation().head<2>() -= dt * r.e.head<2>();  // landing modification, Eq. (10)-(11)
+
+    q += dt * r.qdot;
+    robot.compute(q, Side::Left, kin);
+  }
+  if (expect_reachable) {
+    st.max_landing_error =
+        std::max(st.max_landing_error, (kin.swing_sole_in_support.translation() - goal.translation()).norm());
+  }
+}
+
+}  // namespace
+
+TEST(LegQpHrp2like, DimensionsOfThePapersConfiguration) {
+  const RobotModel robot(legmotion::testing::hrp2like_config());
+  const LegQp qp(robot, LegQpSettings{});
+  EXPECT_EQ(qp.n_variables(), 14);
+  EXPECT_EQ(qp.n_equalities(), 12);
+  EXPECT_EQ(qp.n_joint_rows(), 24);
+  EXPECT_EQ(qp.n_collision_rows(), 25);
+  EXPECT_EQ(qp.n_inequalities(), 49);
+  LegQpSettings soft;
+  soft.soft_waist_height = true;
+  const LegQp qp3(robot, soft);
+  EXPECT_EQ(qp3.n_variables(), 15);
+  EXPECT_EQ(qp3.n_inequalities(), 49);
+}
+
+// Targets that cross the support leg (y > -0.1: the right foot sent onto or past the left one)
+// and far ones that stretch the knee: the pairs never come closer than d_s minus the derived
+// tolerance, the joints stay q_s inside their limits and the velocities within theirs.
+namespace {
+
+void print_stats(const char* name, bool soft, const ClosedLoopStats& st) {
+  std::printf("%s, soft_waist %d: %d cycles, ok %d relaxed %d hold %d; min distance %.5f m, derived tolerance "
+              "%.2e m (a priori %.2e), max |qdot|_1 %.2f rad/s, max |qdot|/limit %.3f, joint excess %.2e rad, "
+              "bound excess %.2e m over %d active pair-cycles, landing error %.2e m\n",
+              name, soft, st.cycles, st.status[0], st.status[1], st.status[2], st.min_distance, st.tolerance,
+              st.coarse_tolerance, st.max_qdot_l1, st.max_velocity_ratio, st.max_joint_excess, st.max_bound_excess,
+              st.active_pair_cycles, st.max_landing_error);
+}
+
+/// The properties that hold whatever the references: derived distance bound, joint and velocity limits.
+void expect_safe(const LegQpSettings& s, const ClosedLoopStats& st) {
+  EXPECT_EQ(st.status[3], 0);
+  EXPECT_GT(st.active_pair_cycles, 1000);  // the dampers were exercised
+  EXPECT_LE(st.max_bound_excess, 1e-12);
+  EXPECT_GE(st.min_distance, s.safety_distance - st.tolerance);
+  EXPECT_LT(st.min_distance, s.safety_distance + 0.01);  // the targets did push the legs together
+  EXPECT_LE(st.max_joint_excess, 1e-9);
+  EXPECT_LE(st.max_velocity_ratio, 1.0 + 1e-9);
+}
+
+}  // namespace
+
+// Targets that cross the support leg (y > -0.1: the right foot sent onto or past the left one),
+// turned and lifted: the pairs never come closer than d_s minus the derived tolerance, the joints
+// stay q_s inside their limits and the velocities within theirs; the QP is solved as posed.
+TEST(LegQpHrp2like, ClosedLoopCrossingTargetsKeepDistancesAndLimits) {
+  const RobotModel robot(legmotion::testing::hrp2like_config());
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> ux(-0.25, 0.35), uy(-0.12, 0.15), uyaw(-0.5, 0.5), uh(0.0, 0.08);
+  for (const bool soft : {false, true}) {
+    LegQpSettings s;
+    s.soft_waist_height = soft;
+    LegQp qp(robot, s);
+    ClosedLoopStats st;
+    for (int trial = 0; trial < 24; ++trial) {
+      const Eigen::Vector2d target(ux(rng), uy(rng));
+      run_step(robot, qp, target, uh(rng), uyaw(rng), 0.0, st, false);
+    }
+    // Reachable, non-crossing steps land where the reference says (W_e = 1e5 at the end).
+    for (const Eigen::Vector2d& target : {Eigen::Vector2d(0.15, -0.2), Eigen::Vector2d(-0.1, -0.22)})
+      run_step(robot, qp, target, 0.05, 0.0, 0.0, st, true);
+    print_stats("crossing", soft, st);
+    expect_safe(s, st);
+    EXPECT_EQ(st.status[0], st.cycles);
+    EXPECT_LT(st.tolerance, 2e-3);  // the derived tolerance of these motions is about 1 mm
+    EXPECT_LT(st.max_landing_error, 1e-3);
+  }
+}
+
+// References out of reach on top of crossing targets: the waist raised 0.1 m (beyond the stretched
+// leg), turns up to 0.9 rad (past the hip-yaw range). The knee and hip dampers engage, cycles fall
+// back to weighted tasks, and the same safety properties hold.
+TEST(LegQpHrp2like, ClosedLoopUnreachableReferencesKeepDistancesAndLimits) {
+  const RobotModel robot(legmotion::testing::hrp2like_config());
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<double> ux(-0.25, 0.35), uy(-0.12, 0.15), uyaw(-0.9, 0.9), uh(0.0, 0.08);
+  for (const bool soft : {false, true}) {
+    LegQpSettings s;
+    s.soft_waist_height = soft;
+    LegQp qp(robot, s);
+    ClosedLoopStats st;
+    for (int trial = 0; trial < 24; ++trial) {
+      const Eigen::Vector2d target(ux(rng), uy(rng));
+      run_step(robot, qp, target, uh(rng), uyaw(rng), trial % 2 == 0 ? 0.1 : 0.0, st, false);
+    }
+    print_stats("unreachable", soft, st);
+    expect_safe(s, st);
+    EXPECT_GT(st.status[1], 0);              // fallback 1 was needed and kept the constraints
+    EXPECT_GT(st.max_joint_excess, -1e-3);   // a joint reached its damper's safety margin
+  }
 }

@@ -174,8 +174,9 @@ TEST(SwingTrajectory, ContinuityUnderChangingLandings) {
   //   J = |j0| + |snap0| dt + |crackle| dt^2 / 2,  j0 = 60 e / T^3 - 36 v / T^2 - 9 a / T,
   // so per cycle |da| <= J dt and |dv| <= (|a| + J dt) dt. Vertical: |z'''| <= 384 h / D^3, so the
   // central difference of z matches the velocity within dt^2 * 384 h / D^3 / 6. A landing jump
-  // moves the target by at most jump / (periods_left - periods_offset) per cycle more than
-  // before, so it adds at most 60 dj / T^3 * dt to |da|.
+  // changes the path length by at most the jump, so the target's next step changes by about
+  // jump / (periods_left - periods_offset) and |da| by 60 dj / T^3 * dt; twice that is allowed
+  // (the path's shape changes too).
   const Pose2 support{0, 0, 0};
   const Pose2 start{-0.25, -0.19, 0};
   const Pose2 landing0{0.25, -0.19, 0.0};
@@ -241,8 +242,7 @@ TEST(SwingTrajectory, ContinuityUnderChangingLandings) {
     }
     if (c.jump_at == 70) {
       EXPECT_EQ(refused, 0);
-      // The jump adds at most 60 * (0.05 / (70 - 28)) / T^3 * dt with T = t_offset = 0.14 s
-      // (plus the path-shape change, bounded by the same amount again).
+      // Allowance 2 * 60 * (0.05 / (70 - 28)) / T^3 * dt with T = t_offset = 0.14 s.
       const double T = tr.t_offset();
       const int periods_offset = static_cast<int>(std::lround(T / kDt));
       const double extra = 2 * 60 * (0.05 / (140 - 70 - periods_offset)) / (T * T * T) * kDt;

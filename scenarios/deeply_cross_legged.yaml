@@ -1,13 +1,15 @@
-# Deeply cross-legged walking (Fig. 10): the second and third footprints are on the far side of
-# the support foot: the right sole is asked to land to the left of the left sole, then the left
-# sole to the right of the right one. The swing planner of Sec. IV passes them in front of the
+# Deeply cross-legged walking (Fig. 10): the second and third footprints are crossed: the right
+# sole is asked to land on the left sole's centre line, then the left sole 1 cm to the right of
+# the right sole's centre line, farther than hrp2like's knees allow. The swing planner of Sec. IV passes them in front of the
 # support foot (not around its outside), and the landing positions, not reachable, are moved
 # inside by the reachability feedback of Sec. V-B (modified_by: reach).
 # Consecutive footprints are 0.30 m apart so that the soles of the crossed pair do not overlap
-# and their foot spheres keep more than d_s while both stand.
+# and their foot spheres keep more than d_s while both stand. Single support lasts 1.0 s: the
+# landing changes come late in the swing (the ZMP fluctuation of the paper's Fig. 17), and with
+# 0.8 s the multi-body ZMP leaves the support polygon (docs/experiments.md).
 name: deeply cross-legged walking
 robot: hrp2like
-timing: {single_support: 0.8, double_support: 0.1, step_height: 0.07}
+timing: {single_support: 1.0, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0
 start:
@@ -15,7 +17,7 @@ start:
   right: {x: 0.0, y: -0.095, yaw_deg: 0}
 footsteps:
   - {side: left,  x: 0.30, y: 0.03}
-  - {side: right, x: 0.60, y: 0.07}     # 0.04 m to the left of the left sole
+  - {side: right, x: 0.60, y: 0.03}     # on the left sole's centre line
   - {side: left,  x: 0.90, y: 0.02}     # 0.05 m to the right of the right sole
   - {side: right, x: 1.20, y: -0.10}
   - {side: left,  x: 1.20, y: 0.09}

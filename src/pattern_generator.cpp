@@ -90,12 +90,16 @@ struct PatternGenerator::Impl {
   Eigen::Isometry3d support_world;     // world pose of that sole: fixed while it stands
   Eigen::Isometry3d held_other;        // the other sole in the support frame, while it stands
   int swinging = -1;                   // step being swung, -1 none
+
   int landed = 0;                      // steps completed
   bool failed = false;
   bool done = false;
 
   Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
-      : model(robot), qp(model, qs), sole(ConvexPolygon::from_points(robot.sole_polygon)), swing(sole, ss) {}
+      : model(robot),
+        qp(model, qs),
+        sole(ConvexPolygon::from_points(robot.sole_polygon)),
+        swing(sole, ss) {}
 
   double time() const { return static_cast<double>(cycle) * dt; }
 };
@@ -117,6 +121,8 @@ SwingSettings swing_settings(const GeneratorSettings& s) {
   SwingSettings w;
   w.control_period = s.control_period;
   w.foot_margin = s.foot_margin;
+  w.t_offset_ratio = s.swing_offset_ratio;
+  w.freeze_window_ratio = s.freeze_window_ratio;
   w.planner = s.minkowski_planner ? SwingPlanner::Minkowski : SwingPlanner::Straight;
   return w;
 }
@@ -264,6 +270,17 @@ void PatternGenerator::refresh_overlap(std::size_t i) {
   footprints_[i].realized = I.plan[i].pose;
 }
 
+// The support sole is the frame of the QP; when the other foot becomes the support, its world
+// pose is taken from the kinematics (it stands still, so the world trajectory stays continuous).
+void PatternGenerator::switch_support(Side s) {
+  Impl& I = *impl_;
+  if (s == I.support) return;
+  I.support_world = I.support_world * I.kin.swing_sole_in_support;
+  I.support = s;
+  I.model.compute(I.q, I.support, I.kin);
+  I.held_other = I.kin.swing_sole_in_support;
+}
+
 ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landing) {
   Impl& I = *impl_;
   if (i >= I.plan.size()) throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "no such footstep");
@@ -292,12 +309,7 @@ const CycleOutput& PatternGenerator::step() {
   // ---- support switch and swing start (Sec. IV): the first cycle of a single support
   if (mid.single() && I.swinging != mid.step) {
     const Footstep& st = I.plan[mid.step];
-    const Side sup = other(st.side);
-    if (sup != I.support) {  // the landed foot becomes the frame
-      I.support_world = I.support_world * I.kin.swing_sole_in_support;
-      I.support = sup;
-      I.model.compute(I.q, I.support, I.kin);
-    }
+    switch_support(other(st.side));
     refresh_overlap(mid.step);
     const Pose2 support2 = to_pose2(I.support_world);
     const Pose2 start2 = to_pose2(I.support_world * I.kin.swing_sole_in_support);
@@ -324,12 +336,12 @@ const CycleOutput& PatternGenerator::step() {
     swing_ref.velocity.setZero();
     out_.swing_reference = (I.support_world * I.held_other).translation();
   }
+  I.qp_in.waist = in_support(I.support_world, w.position, w.yaw, w.velocity, w.yaw_rate);
   const auto t3 = Clock::now();
 
   // ---- constraint solver (Sec. III, Eq. 7-9)
   I.qp_in.kinematics = &I.kin;
   I.qp_in.q = I.q;
-  I.qp_in.waist = in_support(I.support_world, w.position, w.yaw, w.velocity, w.yaw_rate);
   I.qp_in.swing_sole = swing_ref;
   I.qp_in.swing_relaxed = single;
   I.qp_in.single_support_phase = single ? I.swing.phase() : 0.0;
@@ -338,7 +350,10 @@ const CycleOutput& PatternGenerator::step() {
   const auto t4 = Clock::now();
 
   // ---- landing modification B (Eq. 10-11), then A again on the moved landing
-  if (single && settings_.landing_modification && !I.swing.frozen()) {
+  // Applied in the final approach of the swing (Algorithm 1's target has reached the landing):
+  // earlier, e mostly measures transient detours around the support leg, which the stiff end
+  // of the swing takes back, and must not move the footprint (docs/pipeline.md).
+  if (single && settings_.landing_modification && I.swing.remaining() <= I.swing.t_offset() + 1e-9) {
     Eigen::Vector2d e = r.e.head<2>();
     for (int k = 0; k < 2; ++k) {
       const double a = std::abs(e[k]) - settings_.reach_deadband;
@@ -349,7 +364,7 @@ const CycleOutput& PatternGenerator::step() {
       const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
       const OverlapResult ov = resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin);
       I.plan.set_landing(i, ov.landing);
-      I.swing.set_landing(ov.landing);
+      I.swing.correct_landing(ov.landing);
       footprints_[i].by_reach = true;
       footprints_[i].by_overlap = footprints_[i].by_overlap || ov.modified;
       footprints_[i].realized = ov.landing;
@@ -376,13 +391,16 @@ const CycleOutput& PatternGenerator::step() {
       footprints_[i].by_overlap = footprints_[i].by_reach = false;
     I.held_other = I.kin.swing_sole_in_support;
     I.swinging = -1;
-    ++I.landed;
     if (miss > settings_.landing_tolerance || landed_world.translation().z() > settings_.landing_tolerance) {
       I.failed = true;
       failure_ = "step " + std::to_string(i) + " (" + to_string(I.plan[i].side) + "): the swing sole stopped " +
                  std::to_string(miss) + " m from its landing position (blocked by the constraints)";
+    } else {
+      ++I.landed;
     }
   }
+  // The row of a single support's first instant already belongs to its support foot.
+  if (now.single() && !I.failed) switch_support(other(I.plan[now.step].side));
   if (now.kind == PhaseInfo::Kind::FinalDouble && tn >= I.plan.end_time() - 1e-9) I.done = true;
 
   out_.t = tn;

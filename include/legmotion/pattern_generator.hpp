@@ -34,6 +34,11 @@ struct GeneratorSettings {
   double foot_margin = 0.03;         ///< [m] kept between soles
   /// A swing sole that ends farther than this from its landing pose fails the walk [m].
   double landing_tolerance = 0.005;
+  /// Swing pursuit delay t_offset and landing-change freeze window, as fractions of single
+  /// support (Algorithm 1; SwingSettings). A longer delay lowers the lift-off acceleration of the
+  /// swing leg, whose reaction moves the multi-body ZMP away from the cart-table one.
+  double swing_offset_ratio = 0.2;
+  double freeze_window_ratio = 0.25;
   /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum
   /// of Eq. (7) trades a small e against joint speed even when the landing is reachable, and
   /// that part must not creep into the footprints (docs/pipeline.md).
@@ -124,6 +129,8 @@ class PatternGenerator {
 
  private:
   void refresh_overlap(std::size_t i);
+  void switch_support(Side s);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   GeneratorSettings settings_;

@@ -1,6 +1,7 @@
 #include "legmotion/solver/leg_qp.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,7 +18,15 @@ using eiquadprog::solvers::EiquadprogFast;
 using eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL;
 
 constexpr int kJointRows = 2 * kLegDofs;
+constexpr int kEqualities = 12;  // waist and swing sole, 6 + 6
+constexpr int kMaxRelaxed = 3;   // e_x, e_y, e_z
+constexpr double kMinTaskPivotRatio = 1e-8;  // below: the elimination hands over to the full problem
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Fixed (maximum) sizes: the elimination runs on the stack.
+using Matrix12 = Eigen::Matrix<double, kLegDofs, kLegDofs>;
+using Matrix12xE = Eigen::Matrix<double, kLegDofs, Eigen::Dynamic, 0, kLegDofs, kMaxRelaxed>;
+using VectorE = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRelaxed, 1>;
 
 bool positive_finite(double v) { return std::isfinite(v) && v > 0.0; }
 
@@ -38,7 +47,13 @@ Vector6 required_velocity(const TaskReference& ref, const Eigen::Isometry3d& cur
   return v;
 }
 
-bool finite(const Eigen::Isometry3d& T) { return T.matrix().allFinite(); }
+/// NaN and Inf propagate into a sum (Inf - Inf = NaN): a finite sum means finite entries, and a
+/// sum that overflows only flags values near 1e308, which are no valid input either.
+template <typename Derived>
+bool finite(const Eigen::DenseBase<Derived>& m) {
+  return std::isfinite(m.sum());
+}
+bool finite(const Eigen::Isometry3d& T) { return finite(T.matrix()); }
 
 }  // namespace
 
@@ -136,11 +151,22 @@ struct LegQp::Impl {
   SphereDamperParameters sphere_params;
   JointDamperParameters joint_params;
 
-  int ne = 2, n = 14, neq = 12, nin = 24, npairs = 0;
+  int ne = 2, n = 14, neq = kEqualities, nin = 24, npairs = 0;
 
   // Eq. (7) as assembled (inspection) and its identity-Hessian form for the solver.
   Eigen::MatrixXd H, A, C, Hy, CEy;
   Eigen::VectorXd g, b, d, hsqrt, gy, ce0, ci0, y;
+  // Eq. (7) with the equalities eliminated: A_y = [J S~], y = [y_p; 0] + Z v, Z = [-J^{-1} S~; I].
+  int nz = 2;
+  Eigen::PartialPivLU<Matrix12> lu;
+  Matrix12 J = Matrix12::Identity();
+  Matrix12xE JSB;
+  Vector12 col = Vector12::Zero();
+  bool lambda_pending = false;
+  Vector12 yp = Vector12::Zero(), yq = Vector12::Zero();
+  VectorE v;
+  Eigen::MatrixXd Hz, CIz, CEz_none;
+  Eigen::VectorXd gz, ci0z, z, ce_z_none;
   // Fallback 1.
   Eigen::MatrixXd Hf, CIf, CE_none;
   Eigen::VectorXd gf, gfy, ce_none, yf;
@@ -155,7 +181,7 @@ struct LegQp::Impl {
   double eq_scale = 1.0, in_scale = 1.0;
   LegQpResult result;
 
-  EiquadprogFast qp, qp_fallback;
+  EiquadprogFast qp, qp_reduced, qp_fallback;
 
   Impl(const LegQpModel& m, const LegQpSettings& s)
       : settings(s), model(m), schedule(s.stiffness_schedule()) {
@@ -206,12 +232,27 @@ struct LegQp::Impl {
     last_normal.setZero(3, npairs);
     last_normal.row(1).setOnes();
 
+    nz = n - neq;
+    lu.compute(J);
+    JSB.setZero(kLegDofs, nz);
+    v.setZero(nz);
+    Hz.setIdentity(nz, nz);
+    CIz.setZero(nin, nz);
+    CEz_none.setZero(0, nz);
+    gz.setZero(nz);
+    ci0z.setConstant(nin, kInactiveBound);
+    z.setZero(nz);
+    ce_z_none.setZero(0);
+
     qp.reset(n, neq, nin);
     qp.setMaxIter(settings.max_iterations);
+    qp_reduced.reset(nz, 0, nin);
+    qp_reduced.setMaxIter(settings.max_iterations);
     qp_fallback.reset(n, 0, nin);
     qp_fallback.setMaxIter(settings.max_iterations);
     // One solve of each on a trivial problem, so nothing is left to set up lazily.
     qp.solve_quadprog(Hy, gy, CEy, ce0, C, ci0, y);
+    qp_reduced.solve_quadprog(Hz, gz, CEz_none, ce_z_none, CIz, ci0z, z);
     qp_fallback.solve_quadprog(Hy, gy, CE_none, ce_none, CIf, ci0, yf);
     y.setZero();
     yf.setZero();
@@ -222,10 +263,10 @@ struct LegQp::Impl {
     const LegKinematics& k = *in.kinematics;
     const int ns = static_cast<int>(model.sphere_radii.size());
     if (k.sphere_centers.cols() != ns || k.sphere_jacobians.rows() != 3 * ns) return false;
-    return in.q.allFinite() && std::isfinite(in.single_support_phase) && finite(k.waist_in_support) &&
-           finite(k.swing_sole_in_support) && k.waist_jacobian.allFinite() && k.swing_sole_jacobian.allFinite() &&
-           k.sphere_centers.allFinite() && k.sphere_jacobians.allFinite() && finite(in.waist.pose) &&
-           in.waist.velocity.allFinite() && finite(in.swing_sole.pose) && in.swing_sole.velocity.allFinite();
+    return finite(in.q) && std::isfinite(in.single_support_phase) && finite(k.waist_in_support) &&
+           finite(k.swing_sole_in_support) && finite(k.waist_jacobian) && finite(k.swing_sole_jacobian) &&
+           finite(k.sphere_centers) && finite(k.sphere_jacobians) && finite(in.waist.pose) &&
+           finite(in.waist.velocity) && finite(in.swing_sole.pose) && finite(in.swing_sole.velocity);
   }
 
   void assemble(const LegQpInput& in) {
@@ -296,6 +337,7 @@ struct LegQp::Impl {
   }
 
   void read_multipliers(const EiquadprogFast& solver) {
+    lambda_pending = false;
     lambda.setZero();
     mu.setZero();
     const auto& u = solver.getLagrangeMultipliers();
@@ -311,10 +353,25 @@ struct LegQp::Impl {
     result.active_set_size = q;
   }
 
+  /// Accepts x if it is finite and satisfies Eq. (7)'s constraints to the tolerance; keeps the
+  /// residuals for the result.
+  bool acceptable(const Eigen::VectorXd& v) {
+    if (!v.allFinite()) return false;
+    const double tol = settings.feasibility_tolerance;
+    result.equality_residual = equality_residual(v);
+    result.inequality_violation = inequality_violation(v);
+    return result.equality_residual <= tol * eq_scale && result.inequality_violation <= tol * in_scale;
+  }
+
   /// Eq. (7) in y = H^{1/2} x: identity Hessian, A's e columns scaled by W_e^{-1/2}. C has zero e
   /// columns, so it is its own scaled form.
   bool solve_primary() {
     for (int j = 0; j < n; ++j) hsqrt[j] = std::sqrt(H(j, j));
+    return settings.eliminate_equalities ? solve_primary_eliminated() : solve_primary_full();
+  }
+
+  /// EiquadprogFast takes the 12 equalities itself.
+  bool solve_primary_full() {
     CEy.leftCols<kLegDofs>() = A.leftCols<kLegDofs>();
     for (int j = kLegDofs; j < n; ++j) CEy.col(j) = A.col(j) / hsqrt[j];
     ce0 = -b;
@@ -323,11 +380,68 @@ struct LegQp::Impl {
     result.solver_status = static_cast<int>(status);
     result.iterations += qp.getIteratios();
     x = y.cwiseQuotient(hsqrt);
-    if (status != EIQUADPROG_FAST_OPTIMAL || !x.allFinite()) return false;
-    const double tol = settings.feasibility_tolerance;
-    if (equality_residual(x) > tol * eq_scale || inequality_violation(x) > tol * in_scale) return false;
+    if (status != EIQUADPROG_FAST_OPTIMAL || !acceptable(x)) return false;
     read_multipliers(qp);
     return true;
+  }
+
+  /// The equalities eliminated first. The qdot block J = [J_waist; J_foot] of A_y = [J S~] is
+  /// square: when it is well conditioned (LU pivots within a ratio of 1e-8), A_y y = b is solved by
+  ///   y = [y_p; 0] + Z v,  y_p = J^{-1} b,  Z = [-J^{-1} S~; I],   v in R^{n_e},
+  /// and EiquadprogFast solves
+  ///   min 1/2 v'(Z^T Z)v + (Z^T y_p)' v  s.t.  (C Z) v >= d - C [y_p; 0].
+  /// Same minimiser and inequality multipliers as the full problem; the equality multipliers
+  /// follow from the qdot rows of stationarity, lambda = J^{-T} (y_q - C_q^T mu). A nearly singular
+  /// J (a stretched knee) hands over to the full problem, where S~ may still make A_y full rank.
+  bool solve_primary_eliminated() {
+    J = A.leftCols<kLegDofs>();
+    lu.compute(J);
+    // Pivot ratio of the LU as the conditioning test (the L1 estimate costs more than the solve).
+    const auto U = lu.matrixLU().diagonal().cwiseAbs();
+    if (!(U.minCoeff() >= kMinTaskPivotRatio * U.maxCoeff())) return solve_primary_full();
+    // [J^{-1} S~, J^{-1} b], column by column (the vector solves beat the blocked matrix solve here).
+    for (int j = 0; j < nz; ++j) {
+      col = A.col(kLegDofs + j) / hsqrt[kLegDofs + j];
+      JSB.col(j) = lu.solve(col);
+    }
+    yp = lu.solve(b.head<kLegDofs>().eval());
+    const auto JS = JSB.leftCols(nz);
+    // Z^T Z = I + JS^T JS is well scaled (J well conditioned, S~ has entries W_e^{-1/2} <= 1):
+    // eiquadprog's termination test, relative to trace(H) trace(L^{-T}), stays tight.
+    Hz.setIdentity();
+    Hz.noalias() += JS.transpose() * JS;
+    gz.noalias() = -JS.transpose() * yp;
+    // C Z: the joint rows of C are +-I, the pair rows n^T (J_1 - J_2).
+    CIz.topRows<kLegDofs>() = -JS;
+    CIz.middleRows<kLegDofs>(kLegDofs) = JS;
+    if (npairs > 0) CIz.bottomRows(npairs).noalias() = -C.bottomLeftCorner(npairs, kLegDofs).lazyProduct(JS);
+    ci0z.head<kLegDofs>() = yp - d.head<kLegDofs>();
+    ci0z.segment<kLegDofs>(kLegDofs) = -yp - d.segment<kLegDofs>(kLegDofs);
+    if (npairs > 0) {
+      ci0z.tail(npairs) = -d.tail(npairs);
+      ci0z.tail(npairs).noalias() += C.bottomLeftCorner(npairs, kLegDofs).lazyProduct(yp);
+    }
+    const auto status = qp_reduced.solve_quadprog(Hz, gz, CEz_none, ce_z_none, CIz, ci0z, z);
+    result.solver_status = static_cast<int>(status);
+    result.iterations += qp_reduced.getIteratios();
+    v = z;
+    yq = yp;
+    yq.noalias() -= JS * v;
+    x.head<kLegDofs>() = yq;
+    x.tail(nz) = v.cwiseQuotient(hsqrt.tail(nz));
+    if (status != EIQUADPROG_FAST_OPTIMAL || !acceptable(x)) return false;
+    read_multipliers(qp_reduced);
+    result.active_set_size += neq;
+    lambda_pending = true;  // J^{-T} (y_q - C_q^T mu), computed when asked for
+    return true;
+  }
+
+  void update_lambda() {
+    if (!lambda_pending) return;
+    yq = x.head<kLegDofs>();
+    yq.noalias() -= C.leftCols<kLegDofs>().transpose() * mu;
+    lambda = lu.transpose().solve(yq);
+    lambda_pending = false;
   }
 
   /// Fallback 1: min 1/2 x'(H + w A'A)x - w b'A x s.t. C x >= d, in y = L^T x (H_f = L L^T).
@@ -344,6 +458,7 @@ struct LegQp::Impl {
     llt.matrixU().solveInPlace<Eigen::OnTheRight>(CIf);  // C L^{-T}
     gfy = gf;
     llt.matrixL().solveInPlace(gfy);  // L^{-1} g_f
+    ci0 = -d;
     const auto status = qp_fallback.solve_quadprog(Hy, gfy, CE_none, ce_none, CIf, ci0, yf);
     result.fallback_solver_status = static_cast<int>(status);
     result.iterations += qp_fallback.getIteratios();
@@ -357,6 +472,7 @@ struct LegQp::Impl {
 
   void hold_still() {
     x.setZero();
+    lambda_pending = false;
     lambda.setZero();
     mu.setZero();
     result.active_set_size = 0;
@@ -373,8 +489,10 @@ struct LegQp::Impl {
       }
       if (ne == 3) result.e[2] = b[2] - A.block<1, kLegDofs>(2, 0).dot(result.qdot);
     }
-    result.equality_residual = equality_residual(x);
-    result.inequality_violation = inequality_violation(x);
+    if (result.status != QpStatus::Ok) {  // Ok: computed by acceptable() at this x
+      result.equality_residual = equality_residual(x);
+      result.inequality_violation = inequality_violation(x);
+    }
   }
 };
 
@@ -434,7 +552,10 @@ const Eigen::VectorXd& LegQp::d() const { return impl_->d; }
 const Eigen::MatrixXd& LegQp::fallback_H() const { return impl_->Hf; }
 const Eigen::VectorXd& LegQp::fallback_g() const { return impl_->gf; }
 const Eigen::VectorXd& LegQp::solution() const { return impl_->x; }
-const Eigen::VectorXd& LegQp::equality_multipliers() const { return impl_->lambda; }
+const Eigen::VectorXd& LegQp::equality_multipliers() const {
+  impl_->update_lambda();
+  return impl_->lambda;
+}
 const Eigen::VectorXd& LegQp::inequality_multipliers() const { return impl_->mu; }
 const Vector12& LegQp::joint_lower_bounds() const { return impl_->joint_lower; }
 const Vector12& LegQp::joint_upper_bounds() const { return impl_->joint_upper; }

@@ -79,7 +79,12 @@ void SwingTrajectory::start(Side swing_side, const Pose2& support, const Pose2& 
 }
 
 bool SwingTrajectory::set_landing(const Pose2& landing) {
-  if (frozen() || !finite_pose(landing)) return false;
+  if (frozen()) return false;
+  return correct_landing(landing);
+}
+
+bool SwingTrajectory::correct_landing(const Pose2& landing) {
+  if (!active_ || !finite_pose(landing)) return false;
   if (landing.yaw != landing_.yaw)
     region_ = legmotion::forbidden_region(support_, landing.yaw, sole_, settings_.foot_margin);
   landing_ = landing;
@@ -122,7 +127,18 @@ const SwingReference& SwingTrajectory::update() {
   // Algorithm 1.
   plan_paths();
   if (periods_left > offset_) {
-    target_ = paths_[chosen_].divide(1.0 / static_cast<double>(periods_left - offset_));
+    // Fraction of the remaining path the target covers this period: 1 / (periods left) at
+    // constant speed (Algorithm 1 as printed), or the increment of a minimum-jerk time law
+    // sigma(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over the target's travel time.
+    double ratio = 1.0 / static_cast<double>(periods_left - offset_);
+    if (settings_.smooth_target) {
+      const double n = static_cast<double>(total_ - offset_);
+      const auto sigma = [](double tau) { return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau)); };
+      const double s0 = sigma(static_cast<double>(done_) / n);
+      const double s1 = sigma(static_cast<double>(done_ + 1) / n);
+      ratio = s0 < 1.0 ? (s1 - s0) / (1.0 - s0) : 1.0;
+    }
+    target_ = paths_[chosen_].divide(ratio);
     horizon_ = offset_ * dt;
   } else {
     target_ = Eigen::Vector2d(landing_.x, landing_.y);

@@ -21,8 +21,12 @@
 //
 // Solver: eiquadprog's EiquadprogFast (Goldfarb-Idnani dual active set, the family of the paper's
 // uQuadProg), preallocated, on the problem rescaled to an identity Hessian (y = H^{1/2} x), which
-// makes its termination test scale-free. Whatever the solver reports, the solution is checked
-// (finite, equality residual, inequality violation). Fallback chain, within the same cycle:
+// makes its termination test scale-free. By default the 12 equalities are first eliminated: with
+// J = [J_waist; J_foot] square and well conditioned (LU), y = [J^{-1} b; 0] + Z v with the null
+// space Z = [-J^{-1} S~; I], leaving n_e = 2 or 3 variables for EiquadprogFast (same minimiser);
+// a nearly singular J (stretched knee) is handed to EiquadprogFast with the 12 equalities.
+// Whatever the solver reports, the solution is checked (finite, equality residual, inequality
+// violation). Fallback chain, within the same cycle:
 //   1. RelaxedTasks: the 12 task equalities become the objective term (w/2) |A x - b|^2
 //      (w = fallback_task_weight) under the same inequalities; feasible whenever qdot = 0 is;
 //   2. HoldStill: qdot = 0, e = 0.
@@ -61,6 +65,10 @@ struct LegQpSettings {
   double waist_height_weight = 1.0;    ///< W_e of e_z (paper, Eq. 12)
   double fallback_task_weight = 1e4;   ///< w of fallback 1: damped least squares with damping 1/w
   double feasibility_tolerance = 1e-6; ///< accepted residual, relative to 1 + the row's |rhs|
+  /// Eliminate the 12 equalities through an LU of [J_waist; J_foot] before EiquadprogFast (same
+  /// minimiser, about 2x faster on hrp2like); false: EiquadprogFast always takes them as equality
+  /// constraints.
+  bool eliminate_equalities = true;
   int max_iterations = 200;            ///< active-set iterations per solve
   /// Throws InvalidArgument naming the field; also checks the discretization conditions
   /// dt xi <= d_i - d_s, dt xi_v <= q_i - q_s and K dt <= 1 (docs/solver.md).

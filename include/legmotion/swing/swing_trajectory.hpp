@@ -40,6 +40,11 @@ struct SwingSettings {
   /// >= t_offset_ratio so the final approach (horizon t_remain -> dt) never sees a new goal.
   double freeze_window_ratio = 0.25;
   double foot_margin = 0.03;  ///< gap kept between the soles [m] (Section V-C: 3 cm)
+  /// How the target of Algorithm 1 progresses along the path. false: constant speed, as
+  /// printed. true: the same path and end time with minimum-jerk timing of the progress, so the
+  /// swing leg starts and stops gently; its reaction moves the multi-body ZMP less
+  /// (docs/swing.md, docs/experiments.md).
+  bool smooth_target = false;
   SwingPlanner planner = SwingPlanner::Minkowski;
 
   /// Throws InvalidArgument naming the field.
@@ -72,6 +77,10 @@ class SwingTrajectory {
   /// Changes the landing pose mid-swing. Returns false (and changes nothing) inside the freeze
   /// window or when no swing is running.
   bool set_landing(const Pose2& landing);
+  /// Landing correction by the relaxation feedback of Eq. (10)-(11): small moves made every
+  /// cycle toward where the foot can reach, so they are followed inside the freeze window too.
+  /// Returns false (and changes nothing) for a non-finite pose or an inactive swing.
+  bool correct_landing(const Pose2& landing);
   /// True inside the freeze window, after touch-down and before the first start().
   bool frozen() const;
 

@@ -571,9 +571,12 @@ TEST(LegQp, SettingsAndModelValidation) {
 // solve() allocates nothing, whatever path it takes (Ok, fallbacks, invalid input).
 TEST(LegQp, SolveDoesNotAllocate) {
   std::mt19937 rng(18);
-  for (const bool soft : {false, true}) {
+  for (const int variant : {0, 1, 2, 3}) {
+    const bool soft = variant % 2 == 1;
     Synthetic syn;
-    LegQp qp(syn.model, settings_with(soft));
+    LegQpSettings s = settings_with(soft);
+    s.eliminate_equalities = variant < 2;
+    LegQp qp(syn.model, s);
     int seen[4] = {0, 0, 0, 0};
     for (int t = 0; t < 400; ++t) {
       syn.randomize(rng, t % 2 == 0);
@@ -785,7 +788,7 @@ TEST(LegQpHrp2like, DimensionsOfThePapersConfiguration) {
 namespace {
 
 void print_stats(const char* name, bool soft, const ClosedLoopStats& st) {
-  std::printf("%s, soft_waist %d: %d cycles, ok %d relaxed %d hold %d; min distance %.5f m, derived tolerance "
+  std::printf("%s, soft_waist %d: %d cycles, ok %d relaxed %d hold %d; min distance %.6f m, derived tolerance "
               "%.2e m (a priori %.2e), max |qdot|_1 %.2f rad/s, max |qdot|/limit %.3f, joint excess %.2e rad, "
               "bound excess %.2e m over %d active pair-cycles, landing error %.2e m\n",
               name, soft, st.cycles, st.status[0], st.status[1], st.status[2], st.min_distance, st.tolerance,
@@ -853,5 +856,37 @@ TEST(LegQpHrp2like, ClosedLoopUnreachableReferencesKeepDistancesAndLimits) {
     expect_safe(s, st);
     EXPECT_GT(st.status[1], 0);              // fallback 1 was needed and kept the constraints
     EXPECT_GT(st.max_joint_excess, -1e-3);   // a joint reached its damper's safety margin
+  }
+}
+
+// The elimination of the equalities and EiquadprogFast taking them itself solve the
+// same strictly convex problem: same minimiser, multipliers and status.
+TEST(LegQp, EliminationMatchesTheFullProblem) {
+  std::mt19937 rng(23);
+  for (const bool soft : {false, true}) {
+    Synthetic syn;
+    LegQpSettings reduced = settings_with(soft), full = reduced;
+    full.eliminate_equalities = false;
+    LegQp qp_reduced(syn.model, reduced), qp_full(syn.model, full);
+    int compared = 0;
+    for (int t = 0; t < 300; ++t) {
+      syn.randomize(rng, t % 3 != 0);
+      const LegQpResult a = qp_reduced.solve(syn.in);
+      const LegQpResult& b = qp_full.solve(syn.in);
+      ASSERT_EQ(a.status, b.status) << t;
+      if (a.status != QpStatus::Ok) continue;
+      ++compared;
+      const double scale = 1.0 + qp_full.solution().lpNorm<Eigen::Infinity>();
+      EXPECT_LT((qp_reduced.solution() - qp_full.solution()).lpNorm<Eigen::Infinity>(), 1e-9 * scale);
+      const double mscale = 1.0 + qp_full.equality_multipliers().lpNorm<Eigen::Infinity>() +
+                            qp_full.inequality_multipliers().lpNorm<Eigen::Infinity>();
+      EXPECT_LT((qp_reduced.equality_multipliers() - qp_full.equality_multipliers()).lpNorm<Eigen::Infinity>(),
+                1e-8 * mscale);
+      EXPECT_LT((qp_reduced.inequality_multipliers() - qp_full.inequality_multipliers()).lpNorm<Eigen::Infinity>(),
+                1e-8 * mscale);
+      EXPECT_EQ(a.active_set_size, b.active_set_size);
+      EXPECT_LT(kkt(qp_full).max(), 1e-8);
+    }
+    EXPECT_GT(compared, 150);
   }
 }

@@ -338,11 +338,21 @@ const char* kStageNames[kStages] = {"external", "total", "cog", "swing", "kinema
 
 struct Samples {
   std::vector<double> v[kStages];
+  std::vector<long> cycle;  // index of the cycle in its walk
   void reserve(std::size_t n) {
     for (auto& x : v) x.reserve(n);
+    cycle.reserve(n);
   }
   void append(const Samples& o) {
     for (int i = 0; i < kStages; ++i) v[i].insert(v[i].end(), o.v[i].begin(), o.v[i].end());
+    cycle.insert(cycle.end(), o.cycle.begin(), o.cycle.end());
+  }
+  /// Samples of stage i from the cycles at index >= first of each walk.
+  std::vector<double> from_cycle(int i, long first) const {
+    std::vector<double> out;
+    for (std::size_t k = 0; k < cycle.size(); ++k)
+      if (cycle[k] >= first) out.push_back(v[i][k]);
+    return out;
   }
 };
 
@@ -427,6 +437,7 @@ WalkResult walk(const ScenarioSpec& sc, Samples* samples, std::vector<ReplayCycl
       samples->v[4].push_back(o.time_us.kinematics);
       samples->v[5].push_back(o.time_us.qp);
       samples->v[6].push_back(o.time_us.landing);
+      samples->cycle.push_back(k);
     }
     if (record) {
       rc.waist_ref_world = o.waist_reference;
@@ -515,8 +526,9 @@ struct ReplayResult {
   std::string scenario;
   long cycles = 0;
   int passes = 0;
-  Stats kin, qp, total, prox, prox_cycle, prox_warm, prox_warm_cycle;
+  Stats kin, qp, total, repeat, prox, prox_cycle, prox_warm, prox_warm_cycle;
   int status[4] = {0, 0, 0, 0};
+  long repeat_cycle = -1;
   int iterations_median = 0, iterations_max = 0;
   double max_walk_diff = 0.0;  // |qdot replay - qdot walk|_inf: how close the replay is to the walk
   bool have_prox = false;
@@ -571,6 +583,34 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
   R.kin = stats(t_kin);
   R.qp = stats(t_qp);
   R.total = stats(t_tot);
+  // Noise floor: one cycle (of median cost in the first pass) repeated. The work is identical
+  // every time, so the spread of these times is the machine's, not the algorithm's.
+  {
+    std::vector<std::pair<double, std::size_t>> first;
+    for (std::size_t k = 0; k < n; ++k) first.emplace_back(t_tot[k], k);
+    std::nth_element(first.begin(), first.begin() + n / 2, first.end());
+    const std::size_t k = first[n / 2].second;
+    R.repeat_cycle = static_cast<long>(k);
+    const ReplayCycle& c = rec[k];
+    LegQpInput in;
+    in.kinematics = &kin;
+    in.q = c.q;
+    in.waist = c.waist;
+    in.swing_sole = c.swing;
+    in.swing_relaxed = c.relaxed;
+    in.single_support_phase = c.phase;
+    std::vector<double> t_rep;
+    const int repeats = 4000 * passes;
+    t_rep.reserve(repeats);
+    for (int i = 0; i < repeats; ++i) {
+      const auto t0 = Clock::now();
+      model.compute(c.q, c.support, kin);
+      qp.solve(in);
+      const auto t1 = Clock::now();
+      t_rep.push_back(us(t0, t1));
+    }
+    R.repeat = stats(t_rep);
+  }
   std::vector<int> it = iterations;
   std::sort(it.begin(), it.end());
   if (!it.empty()) {
@@ -670,7 +710,7 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out_dir;
+  std::string out_dir, dump;
   int passes = 10, batch_passes = 5, replay_passes = 10;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
@@ -683,9 +723,10 @@ int main(int argc, char** argv) {
     else if (a == "--passes") passes = std::max(1, std::atoi(value().c_str()));
     else if (a == "--batch-passes") batch_passes = std::max(1, std::atoi(value().c_str()));
     else if (a == "--replay-passes") replay_passes = std::max(1, std::atoi(value().c_str()));
+    else if (a == "--dump") dump = value();
     else if (a == "-h" || a == "--help") {
       std::printf("usage: bench_pattern_generator --out DIR [--passes N] [--batch-passes N] [--replay-passes N] "
-                  "SCENARIO.txt...\n");
+                  "[--dump FILE] SCENARIO.txt...\n--dump: every timed cycle as 'scenario cycle stage times' lines\n");
       return 0;
     } else files.push_back(a);
   }
@@ -703,6 +744,13 @@ int main(int argc, char** argv) {
   std::vector<long> batch_cycles(static_cast<std::size_t>(batch_passes), 0);
   std::vector<ReplayCycle> record;
   const ScenarioSpec* replay_spec = nullptr;
+  std::FILE* dump_file = dump.empty() ? nullptr : std::fopen(dump.c_str(), "w");
+  if (!dump.empty() && !dump_file) fail("cannot write " + dump);
+  if (dump_file) {
+    std::fprintf(dump_file, "# scenario cycle");
+    for (int i = 0; i < kStages; ++i) std::fprintf(dump_file, " %s", kStageNames[i]);
+    std::fprintf(dump_file, "\n");
+  }
   for (std::size_t s = 0; s < scenarios.size(); ++s) {
     const ScenarioSpec& sc = scenarios[s];
     Samples mine;
@@ -717,6 +765,13 @@ int main(int argc, char** argv) {
       late_cycles += std::max(0L, w.cycles - 20);
       event_alloc += w.event_allocations;
       cycles += w.cycles;
+    }
+    if (dump_file) {
+      for (std::size_t k = 0; k < mine.cycle.size(); ++k) {
+        std::fprintf(dump_file, "%s %ld", sc.name.c_str(), mine.cycle[k]);
+        for (int i = 0; i < kStages; ++i) std::fprintf(dump_file, " %.3f", mine.v[i][k]);
+        std::fprintf(dump_file, "\n");
+      }
     }
     std::vector<double> rates;
     for (int p = 0; p < batch_passes; ++p) {
@@ -763,7 +818,11 @@ int main(int argc, char** argv) {
      << ", \"event_allocations\": " << all_event_alloc << ",\n    \"stages_us\": {";
   for (int i = 0; i < kStages; ++i)
     js << (i ? ",\n                  " : "") << "\"" << kStageNames[i] << "\": " << json(stats(all.v[i]));
+  js << "},\n    \"stages_us_after_20_cycles\": {";
+  for (int i = 0; i < kStages; ++i)
+    js << (i ? ",\n                  " : "") << "\"" << kStageNames[i] << "\": " << json(stats(all.from_cycle(i, 20)));
   js << "}}";
+  if (dump_file) std::fclose(dump_file);
 
   if (replay_spec) {
     finish_recording(record, replay_spec->settings.control_period);
@@ -773,7 +832,8 @@ int main(int argc, char** argv) {
        << ", \"relaxed\": " << R.status[1] << ", \"hold\": " << R.status[2] << ", \"invalid\": " << R.status[3]
        << "}, \"iterations_median\": " << R.iterations_median << ", \"iterations_max\": " << R.iterations_max
        << ", \"max_qdot_diff_to_walk\": " << R.max_walk_diff << ",\n    \"kinematics_us\": " << json(R.kin)
-       << ",\n    \"qp_us\": " << json(R.qp) << ",\n    \"cycle_us\": " << json(R.total);
+       << ",\n    \"qp_us\": " << json(R.qp) << ",\n    \"cycle_us\": " << json(R.total)
+       << ",\n    \"repeat_one_cycle\": {\"cycle\": " << R.repeat_cycle << ", \"cycle_us\": " << json(R.repeat) << "}";
     if (R.have_prox) {
       js << ",\n    \"proxsuite\": {\"qp_us\": " << json(R.prox) << ",\n      \"cycle_us\": " << json(R.prox_cycle)
          << ",\n      \"solved\": " << R.prox_solved << ", \"compared\": " << R.compared

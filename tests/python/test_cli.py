@@ -127,7 +127,8 @@ def test_a_completed_walk_exits_0(tmp_path):
 @pytest.mark.skipif(not HAVE_GENERATOR, reason="compiled PatternGenerator not built")
 def test_crossed_step_with_straight_swing_exits_1(tmp_path):
     """Sec. V, Fig. 10: with straight swing paths the right foot tries to pass the wrong side of
-    the left leg to land on its left, the collision constraints stop it and the walk fails."""
+    the left leg to land on its left, the collision constraints stop it and, without the landing
+    modification that would move the landing where the foot can reach, the walk fails."""
     scenario = tmp_path / "crossed.yaml"
     scenario.write_text("""\
 name: crossed step, straight swing
@@ -138,7 +139,7 @@ timing: {single_support: 0.8, double_support: 0.1}
 footsteps:
   - {side: left,  x: 0.30, y: 0.03}
   - {side: right, x: 0.60, y: 0.07}
-generator: {swing_planner: straight}
+generator: {swing_planner: straight, landing_modification: false}
 """)
     out = tmp_path / "out"
     proc = run_cli("run", scenario, "--out", out, "--no-figures", "--quiet")

@@ -175,6 +175,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer passes (a smoke run, not a measurement)")
     ap.add_argument("--results", default=os.path.join(HERE, "results.json"), help="where to write the json")
     ap.add_argument("--work", default=None, help="folder for the intermediate files (default: a temp dir)")
+    ap.add_argument("--no-rt", action="store_true", help="do not run the C++ bench under SCHED_FIFO (chrt)")
     args = ap.parse_args(argv)
 
     from legmotion import _core as core
@@ -182,7 +183,7 @@ def main(argv=None) -> int:
     from legmotion.scenario import load_scenario
 
     passes = dict(cpp=2, batch=2, replay=2, python=1, numpy=1, pink=1) if args.quick else \
-        dict(cpp=10, batch=5, replay=10, python=3, numpy=3, pink=1)
+        dict(cpp=10, batch=5, replay=10, python=3, numpy=3, pink=2)
     work = args.work or tempfile.mkdtemp(prefix="legmotion-bench-")
     os.makedirs(work, exist_ok=True)
     started = time.time()
@@ -190,22 +191,36 @@ def main(argv=None) -> int:
     print(f"bench: {machine()}; load average {load_before}; work files in {work}", file=sys.stderr)
 
     # 1. scenarios
+    os.makedirs(os.path.join(work, "scenarios"), exist_ok=True)
     files, stems = [], []
     for path in sorted(glob.glob(os.path.join(ROOT, "scenarios", "*.yaml"))):
         stem = os.path.splitext(os.path.basename(path))[0]
         prep = prepare_run(load_scenario(path))
-        out = os.path.join(work, stem + ".txt")
+        out = os.path.join(work, "scenarios", stem + ".txt")
         write_scenario_file(out, stem, prep, core)
         files.append(out)
         stems.append(stem)
 
-    # 2. C++
+    # 2. C++: under SCHED_FIFO when allowed (a control loop runs real-time; ordinary time sharing
+    # with the other processes of this machine puts their time slices into the tail), and once
+    # more under the default scheduler for comparison.
     exe = find_bench_binary()
-    print(f"bench: C++ walks, batch and replay ({exe})", file=sys.stderr)
-    subprocess.run([exe, "--out", work, "--passes", str(passes["cpp"]), "--batch-passes", str(passes["batch"]),
-                    "--replay-passes", str(passes["replay"])] + files, check=True)
-    with open(os.path.join(work, "cpp.json")) as fh:
-        cpp = json.load(fh)
+    rt = [] if args.no_rt else ["chrt", "-f", "10"]
+    if rt and subprocess.run(rt + ["true"], capture_output=True).returncode != 0:
+        rt = []
+    cmd = [exe, "--passes", str(passes["cpp"]), "--batch-passes", str(passes["batch"]),
+           "--replay-passes", str(passes["replay"])] + files
+    runs = [("default", [])] + ([("sched_fifo", rt)] if rt else [])
+    cpp_runs = {}
+    for label, prefix in runs:
+        out_dir = os.path.join(work, label)
+        os.makedirs(out_dir, exist_ok=True)
+        print(f"bench: C++ walks, batch and replay, {label} scheduling ({exe})", file=sys.stderr)
+        subprocess.run(prefix + [exe, "--out", out_dir] + cmd[1:], check=True)
+        with open(os.path.join(out_dir, "cpp.json")) as fh:
+            cpp_runs[label] = json.load(fh)
+    scheduling = runs[-1][0]
+    cpp = cpp_runs[scheduling]
 
     # 3. Python binding
     print("bench: the same walks from Python (gen.step())", file=sys.stderr)
@@ -279,8 +294,13 @@ def main(argv=None) -> int:
         "load_average_after": load_average(),
         "quick": bool(args.quick),
         "passes": passes,
+        "scheduling": ("C++ bench under SCHED_FIFO priority 10 (chrt -f 10); Python parts under the default "
+                       "scheduler" if scheduling == "sched_fifo" else "default scheduler (SCHED_OTHER) throughout"),
         "legmotion": {
             "cycle_us": {k: lm_cycle[k] for k in ("median", "p99", "p999", "max", "mean", "n")},
+            "cycle_us_default_scheduling": cpp_runs["default"]["all"]["stages_us"]["total"],
+            "cycle_us_after_20_cycles": allc["stages_us_after_20_cycles"]["total"],
+            "cycle_us_fastest_pass": allc["total_us_fastest_pass"],
             "stages_us": {s: allc["stages_us"][s] for s in STAGES},
             "external_us": allc["stages_us"]["external"],
             "cycles_per_s": allc["cycles_per_s"],
@@ -301,6 +321,7 @@ def main(argv=None) -> int:
                         "status": replay["status"], "iterations_median": replay["iterations_median"],
                         "iterations_max": replay["iterations_max"],
                         "max_qdot_diff_to_walk": replay["max_qdot_diff_to_walk"],
+                        "repeat_one_cycle": replay["repeat_one_cycle"],
                         "includes": includes["legmotion_replay"]} if replay else None),
         },
         "peers": peers_out,
@@ -331,7 +352,7 @@ def main(argv=None) -> int:
 def print_table(r: Dict) -> None:
     lm = r["legmotion"]
     print(f"legmotion benchmarks, {r['date']}; {r['machine']}")
-    print(f"load average before/after: {r['load_average_before']} / {r['load_average_after']}"
+    print(f"load average before/after: {r['load_average_before']} / {r['load_average_after']}; {r['scheduling']}"
           + ("  (QUICK run: too few samples for p99.9)" if r["quick"] else ""))
     print()
     print("Full control cycle, PatternGenerator::step (C++, generator clock), "
@@ -347,6 +368,8 @@ def print_table(r: Dict) -> None:
     for s in STAGES:
         row(f"  {s}", lm["stages_us"][s])
     row("total, clock around step() (C++)", lm["external_us"])
+    row("total, default scheduler (C++)", lm["cycle_us_default_scheduling"])
+    row(f"total, fastest of {r['passes']['cpp']} passes per cycle", lm["cycle_us_fastest_pass"])
     row("gen.step() from Python", lm["python_step_us"])
     if lm["python_binding_overhead_us"]:
         row("  binding overhead (Python - generator)", lm["python_binding_overhead_us"])
@@ -356,13 +379,13 @@ def print_table(r: Dict) -> None:
     print(f"heap allocations in step(): {a['in_step']} over {a['cycles']} cycles "
           f"({r['allocations_per_cycle']:.3g} per cycle; after the first 20 cycles of each walk: "
           f"{a['after_first_20_cycles']}); in change_footstep(): {a['in_change_footstep']}")
-    print("\nper scenario [us]                           ok   cycles  median     p99.9       max  cycles/s  Python median")
+    print("\nper scenario [us]                    walk ok  cycles  median     p99.9       max  cycles/s  Python median")
     for name, s in lm["scenarios"].items():
-        label = name + (" (expected failure)" if s["expect_failure"] else "")
-        ok = "yes" if s["success"] else "no"
+        ok = ("yes" if s["success"] else "no") + (" (expected failure, not in the totals)" if s["expect_failure"] else "")
         py = s["python_step_us"]["median"] if s["python_step_us"] else math.nan
-        print(f"  {label:<42} {ok:>3} {s['cycles_per_walk']:>7} {fmt(s['cycle_us']['median'], 7)} "
-              f"{fmt(s['cycle_us']['p999'])} {fmt(s['cycle_us']['max'])} {s['cycles_per_s']:>9,.0f} {fmt(py, 9)}")
+        print(f"  {name:<34} {ok[:3]:>4} {s['cycles_per_walk']:>8} {fmt(s['cycle_us']['median'], 7)} "
+              f"{fmt(s['cycle_us']['p999'])} {fmt(s['cycle_us']['max'])} {s['cycles_per_s']:>9,.0f} {fmt(py, 9)}"
+              + ("   expected failure, not in the totals" if s["expect_failure"] else ""))
     rp = lm["replay"]
     if rp:
         print(f"\nSame per-cycle problems ({rp['scenario']}, {rp['cycles']} recorded cycles, open-loop replay); "
@@ -377,6 +400,7 @@ def print_table(r: Dict) -> None:
         prow("legmotion kinematics + LegQp::solve", rp["cycle_us"], 1.0)
         prow("  RobotModel::compute", rp["kinematics_us"], None)
         prow("  LegQp::solve", rp["qp_us"], None)
+        prow(f"  one cycle (#{rp['repeat_one_cycle']['cycle']}) repeated: noise", rp["repeat_one_cycle"]["cycle_us"], None)
         labels = {"proxsuite": "ProxQP dense cold (C++) + kinematics", "proxsuite_warm": "ProxQP dense warm (C++) + kinematics",
                   "python_quadprog": "numpy+Pinocchio QP, quadprog", "python_daqp": "numpy+Pinocchio QP, daqp",
                   "pink": "pink + SelfCollisionBarrier (daqp)", "pink_no_barrier": "pink, no barrier (daqp)"}
@@ -384,6 +408,16 @@ def print_table(r: Dict) -> None:
             if name in r["peers"]:
                 p = r["peers"][name]
                 prow(labels[name], p["cycle_us"], p["ratio"])
+                for part, label in (("kinematics_us", "kinematics (Pinocchio Python)"), ("assembly_us", "dampers + assembly (numpy)"),
+                                    ("solve_us", "solver call"), ("update_us", "Configuration.update"),
+                                    ("solve_ik_us", "pink.solve_ik"), ("qp_us", "QP init/update + solve")):
+                    if part in p:
+                        prow("  " + label, p[part], None)
+        print("\nwhat each row includes:")
+        print(f"  legmotion (ratio baseline): {lm['replay']['includes']}")
+        for name in ("proxsuite", "proxsuite_warm", "python_quadprog", "python_daqp", "pink", "pink_no_barrier"):
+            if name in r["peers"]:
+                print(f"  {name}: {r['peers'][name]['includes']}")
         print("\nagreement with legmotion's solution on the replayed cycles (max |x - x_legmotion|):")
         for name, p in r["peers"].items():
             ag = p.get("agreement", {})

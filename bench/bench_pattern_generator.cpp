@@ -739,6 +739,7 @@ int main(int argc, char** argv) {
   js << "{\n  \"passes\": " << passes << ", \"batch_passes\": " << batch_passes << ", \"replay_passes\": " << replay_passes
      << ",\n  \"scenarios\": [\n";
   Samples all;
+  std::vector<double> all_best;  // per (walk, cycle): the fastest of the passes
   long all_cycles = 0, all_alloc = 0, all_alloc_late = 0, all_late_cycles = 0, all_event_alloc = 0;
   std::vector<double> batch_seconds(static_cast<std::size_t>(batch_passes), 0.0);
   std::vector<long> batch_cycles(static_cast<std::size_t>(batch_passes), 0);
@@ -773,6 +774,14 @@ int main(int argc, char** argv) {
         std::fprintf(dump_file, "\n");
       }
     }
+    // The walk is deterministic: every pass runs the same cycles. The fastest pass of each cycle
+    // filters out interference from the rest of the machine, leaving the cost of the cycle itself.
+    std::vector<double> best;
+    for (std::size_t k = 0; k < mine.cycle.size(); ++k) {
+      const std::size_t c = static_cast<std::size_t>(mine.cycle[k]);
+      if (c >= best.size()) best.resize(c + 1, std::numeric_limits<double>::infinity());
+      best[c] = std::min(best[c], mine.v[1][k]);
+    }
     std::vector<double> rates;
     for (int p = 0; p < batch_passes; ++p) {
       const auto b = batch(sc);
@@ -785,6 +794,7 @@ int main(int argc, char** argv) {
     std::sort(rates.begin(), rates.end());
     if (!sc.expect_failure) {
       all.append(mine);
+      all_best.insert(all_best.end(), best.begin(), best.end());
       all_cycles += cycles;
       all_alloc += alloc;
       all_alloc_late += alloc_late;
@@ -799,7 +809,7 @@ int main(int argc, char** argv) {
        << ", \"equalities\": " << w.qp_equalities << ", \"inequalities\": " << w.qp_inequalities << "},\n"
        << "     \"allocations\": " << alloc << ", \"allocations_after_20_cycles\": " << alloc_late
        << ", \"event_allocations\": " << event_alloc << ",\n     \"cycles_per_s\": " << rates[rates.size() / 2]
-       << ",\n     \"stages_us\": {";
+       << ",\n     \"total_us_fastest_pass\": " << json(stats(best)) << ",\n     \"stages_us\": {";
     for (int i = 0; i < kStages; ++i)
       js << (i ? ",\n                   " : "") << "\"" << kStageNames[i] << "\": " << json(stats(mine.v[i]));
     js << "}}" << (s + 1 < scenarios.size() ? "," : "") << "\n";
@@ -815,7 +825,8 @@ int main(int argc, char** argv) {
      << ", \"cycles_per_s_best\": " << agg_rates.back() << ",\n    \"allocations\": " << all_alloc
      << ", \"allocations_per_cycle\": " << (all_cycles ? static_cast<double>(all_alloc) / all_cycles : 0.0)
      << ", \"allocations_after_20_cycles\": " << all_alloc_late << ", \"cycles_after_20\": " << all_late_cycles
-     << ", \"event_allocations\": " << all_event_alloc << ",\n    \"stages_us\": {";
+     << ", \"event_allocations\": " << all_event_alloc << ",\n    \"total_us_fastest_pass\": " << json(stats(all_best))
+     << ",\n    \"stages_us\": {";
   for (int i = 0; i < kStages; ++i)
     js << (i ? ",\n                  " : "") << "\"" << kStageNames[i] << "\": " << json(stats(all.v[i]));
   js << "},\n    \"stages_us_after_20_cycles\": {";

@@ -194,10 +194,14 @@ class PinocchioLegs:
 
 
 def _skew_times(r: np.ndarray, J: np.ndarray) -> np.ndarray:
-    """[r]x J for r (3,) or (k, 3) and J (3, 12): (3, 12) or (k, 3, 12)."""
-    if r.ndim == 1:
-        return np.cross(r[:, None], J, axis=0)
-    return np.cross(r[:, :, None], J[None, :, :], axis=1)
+    """[r]x J for r (3,) or (k, 3) and J (3, 12): (3, 12) or (k, 3, 12) (np.cross is slow on
+    small arrays; explicit skew matrices are not)."""
+    r2 = np.atleast_2d(r)
+    S = np.zeros((r2.shape[0], 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -r2[:, 2], r2[:, 1], -r2[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = r2[:, 2], -r2[:, 1], r2[:, 0]
+    out = S @ J
+    return out[0] if r.ndim == 1 else out
 
 
 class NumpyLegQp:
@@ -401,8 +405,10 @@ class PinkPeer:
         """One IK step of cycle k; returns the leg joint velocities in legmotion's order."""
         L, cfg = self.legs, self.configuration
         s = int(rp.support[k])
+        t0 = time.perf_counter_ns()
         self.q_pin[L.idx_q] = rp.q[k]
         cfg.update(self.q_pin)
+        t1 = time.perf_counter_ns()
         oMs = cfg.get_transform_frame_to_world(L.sole_frames[s])
         sMw = oMs.actInv(cfg.get_transform_frame_to_world(L.root_frame))
         sMf = oMs.actInv(cfg.get_transform_frame_to_world(L.sole_frames[1 - s]))
@@ -415,16 +421,20 @@ class PinkPeer:
             swing.set_position_cost(np.array([c, c, self.HARD]))
         else:
             swing.set_position_cost(np.array([self.HARD] * 3))
+        t2 = time.perf_counter_ns()
         v = self.pink.solve_ik(cfg, [support, self.waist_task, swing], self.dt, solver=self.solver,
                                damping=self.DAMPING, limits=self.limits, barriers=self.barriers)
+        t3 = time.perf_counter_ns()
+        self.times_us = ((t1 - t0) / 1e3, (t2 - t1) / 1e3, (t3 - t2) / 1e3)
         return v[L.idx_v]
 
 
 def run_pink_peer(config, params: QpParameters, rp: Replay, barrier: bool, solver: str, passes: int) -> Dict:
     peer = PinkPeer(config, params, barrier, solver)
-    t_all, diffs, failures = [], [], 0
+    t_all, t_update, t_targets, t_solve, diffs, failures = [], [], [], [], [], 0
     for pass_ in range(passes):
         for k in range(rp.n):
+            peer.times_us = None
             t0 = time.perf_counter_ns()
             try:
                 v = peer.cycle(rp, k)
@@ -432,11 +442,16 @@ def run_pink_peer(config, params: QpParameters, rp: Replay, barrier: bool, solve
                 v = None
             t1 = time.perf_counter_ns()
             t_all.append((t1 - t0) / 1e3)
+            if peer.times_us:
+                t_update.append(peer.times_us[0])
+                t_targets.append(peer.times_us[1])
+                t_solve.append(peer.times_us[2])
             if pass_ == 0:
                 if v is None:
                     failures += 1
                 elif rp.status[k] == 0:
                     diffs.append(float(np.max(np.abs(v - rp.x[k, :12]))))
-    return {"cycle_us": summarize(t_all), "failures": failures, "solver": solver,
+    return {"cycle_us": summarize(t_all), "update_us": summarize(t_update), "targets_us": summarize(t_targets),
+            "solve_ik_us": summarize(t_solve), "failures": failures, "solver": solver,
             "agreement": {"compared": len(diffs), "max_qdot_diff": max(diffs) if diffs else math.nan,
                           "median_qdot_diff": float(np.median(diffs)) if diffs else math.nan}}

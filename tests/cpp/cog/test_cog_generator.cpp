@@ -2,56 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <limits>
-#include <new>
 #include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "fixtures/allocation_counter.hpp"
 #include "legmotion/common.hpp"
 
 using namespace legmotion;
-
-// ---- allocation counter: every heap allocation of the process goes through these while the test
-// binary is linked (operator new, and on glibc malloc/calloc/realloc, which Eigen uses directly).
-namespace {
-bool g_counting = false;
-long g_allocations = 0;
-}  // namespace
-
-#if defined(__GLIBC__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, n);
-}
-}
-#endif
-
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // the replaced pair is malloc/free
-#endif
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using legmotion::testing::AllocationCount;
+using legmotion::testing::ScopedAllocationCount;
 
 namespace {
 
@@ -423,15 +386,16 @@ TEST(CogGenerator, UpdateAndNotifyDoNotAllocate) {
   FootstepPlan plan = straight_walk();
   CogGenerator gen = make_generator(plan);
   {
-    // The counter sees allocations.
-    g_allocations = 0;
-    g_counting = true;
+    // The counter sees allocations: two new calls for the vector and its buffer, one for the
+    // VectorXd object, whose coefficients Eigen takes from malloc.
+    ScopedAllocationCount counting;
     std::vector<double>* v = new std::vector<double>(10);
     Eigen::VectorXd* e = new Eigen::VectorXd(10);
-    g_counting = false;
+    const AllocationCount c = counting.stop();
     delete v;
     delete e;
-    ASSERT_GE(g_allocations, 3);
+    ASSERT_GE(c.new_calls, 3);
+    ASSERT_GE(c.malloc_calls, 1);
   }
   long worst = 0;
   Footstep extra;
@@ -445,12 +409,10 @@ TEST(CogGenerator, UpdateAndNotifyDoNotAllocate) {
       plan.set_landing(4, moved);  // outside the counted region: the plan is the caller's
     }
     if (gen.cycle() == 700) plan.push_back(extra);  // reserved: no reallocation either
-    g_allocations = 0;
-    g_counting = true;
+    ScopedAllocationCount counting;
     if (change || gen.cycle() == 700) gen.notify_plan_changed();
     gen.update();
-    g_counting = false;
-    worst = std::max(worst, g_allocations);
+    worst = std::max(worst, counting.stop().total());
   }
   EXPECT_EQ(worst, 0);
 }

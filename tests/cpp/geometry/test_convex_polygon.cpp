@@ -10,29 +10,16 @@
 #include <random>
 #include <vector>
 
+#include "fixtures/soles.hpp"
+
 using namespace legmotion;
 using Eigen::Vector2d;
+using legmotion::testing::hrp2_sole;
 
 namespace {
 
-// HRP-2 sole: 0.217 m x 0.138 m, origin 0.077 m from the heel.
-ConvexPolygon hrp2_sole() {
-  const std::vector<Vector2d> v = {{0.14, 0.069}, {-0.077, 0.069}, {-0.077, -0.069}, {0.14, -0.069}};
-  return ConvexPolygon::from_points(v);
-}
-
 ConvexPolygon random_polygon(std::mt19937& rng, double scale) {
-  std::uniform_int_distribution<int> count(3, 12);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (;;) {
-    std::vector<Vector2d> pts(static_cast<std::size_t>(count(rng)));
-    for (auto& p : pts) p = Vector2d(u(rng), u(rng));
-    try {
-      ConvexPolygon poly = ConvexPolygon::from_points(pts);
-      if (poly.area() > 1e-3 * scale * scale) return poly;
-    } catch (const InvalidArgument&) {
-    }
-  }
+  return legmotion::testing::random_polygon(rng, scale, 12, 1e-3 * scale * scale);
 }
 
 // Separating axis test for two closed convex polygons.

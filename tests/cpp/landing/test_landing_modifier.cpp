@@ -4,47 +4,21 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <vector>
 
+#include "fixtures/allocation_counter.hpp"
+#include "fixtures/soles.hpp"
+
 using namespace legmotion;
 using Eigen::Vector2d;
-
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using legmotion::testing::hrp2_sole;
+using legmotion::testing::random_polygon;
 
 namespace {
 
 constexpr double kMargin = 0.03;
-
-ConvexPolygon hrp2_sole() {
-  const std::vector<Vector2d> v = {{0.14, 0.069}, {-0.077, 0.069}, {-0.077, -0.069}, {0.14, -0.069}};
-  return ConvexPolygon::from_points(v);
-}
-
-ConvexPolygon random_polygon(std::mt19937& rng) {
-  std::uniform_int_distribution<int> count(3, 8);
-  std::uniform_real_distribution<double> u(-0.15, 0.15);
-  for (;;) {
-    std::vector<Vector2d> pts(static_cast<std::size_t>(count(rng)));
-    for (auto& p : pts) p = Vector2d(u(rng), u(rng));
-    try {
-      ConvexPolygon poly = ConvexPolygon::from_points(pts);
-      if (poly.area() > 0.002 && poly.contains(Vector2d::Zero())) return poly;
-    } catch (const InvalidArgument&) {
-    }
-  }
-}
 
 bool sat_intersect(const ConvexPolygon& a, const ConvexPolygon& b) {
   auto separated_by = [](const ConvexPolygon& p, const ConvexPolygon& q) {
@@ -72,7 +46,8 @@ TEST(LandingModifier, MinimumTranslationRemovesTheOverlapAndIsMinimal) {
   std::uniform_real_distribution<double> u(-0.3, 0.3), yaw(-M_PI, M_PI), unit(0.0, 1.0);
   int modified = 0, untouched = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    const ConvexPolygon sole = trial % 2 ? hrp2_sole() : random_polygon(rng);
+    const ConvexPolygon sole =
+        trial % 2 ? hrp2_sole() : random_polygon(rng, 0.15, 8, 0.002, /*must_contain_origin=*/true);
     const Pose2 support{u(rng), u(rng), yaw(rng)};
     const Pose2 landing{support.x + u(rng), support.y + u(rng), yaw(rng)};
     const OverlapResult r = resolve_overlap(support, landing, sole, kMargin);
@@ -168,13 +143,13 @@ TEST(LandingModifier, InitialFootstepsLikeFig11) {
 
 TEST(LandingModifier, DoesNotAllocate) {
   const ConvexPolygon sole = hrp2_sole();
-  const long before = g_allocations.load();
+  legmotion::testing::ScopedAllocationCount counting;
   double sum = 0;
   for (int k = 0; k < 1000; ++k) {
     const OverlapResult r = resolve_overlap({0, 0, 0.1}, {0.001 * k - 0.5, -0.1, 0.3}, sole, kMargin);
     sum += r.translation.norm();
     sum += apply_relaxation_feedback(r.landing, 0.1, {0.1, 0.2}, 0.005).x;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(counting.stop().total(), 0);
   EXPECT_TRUE(std::isfinite(sum));
 }

@@ -6,77 +6,13 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <vector>
 
+#include "fixtures/allocation_counter.hpp"
 #include "fixtures/hrp2like.hpp"
 #include "legmotion/model/robot_model.hpp"
-
-// ---- Heap accounting. operator new/delete are replaced to count C++ allocations; malloc and
-// friends are interposed as well because Eigen and Pinocchio allocate through std::malloc, which
-// operator new never sees. Counting is on only between start_counting() and stop_counting().
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_new_calls{0};
-std::atomic<long> g_malloc_calls{0};
-void start_counting() {
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
-}
-void stop_counting() { g_counting = false; }
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t k, std::size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, std::size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  if (g_counting) ++g_malloc_calls;
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : ENOMEM;
-}
-void free(void* p) { __libc_free(p); }
-}
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_new_calls;
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (g_counting) ++g_new_calls;
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
 
 namespace legmotion {
 namespace {
@@ -243,22 +179,23 @@ TEST(RobotModel, ComputeDoesNotAllocate) {
   Vector12 qs[8];
   for (auto& q : qs) q = random_configuration(m, rng);
   m.compute(qs[0], Side::Left, k);  // warm-up, outside the counted region
-  // Sanity check of the counters: a std::vector and an Eigen::VectorXd are both seen.
-  start_counting();
+  // Sanity check of the counters: a std::vector is seen by operator new, an Eigen::VectorXd by malloc.
+  testing::ScopedAllocationCount vector_counting;
   { std::vector<double> v(10); (void)v; }
-  const long new_probe = g_new_calls;
+  const testing::AllocationCount vector_probe = vector_counting.stop();
+  testing::ScopedAllocationCount eigen_counting;
   { Eigen::VectorXd x(10); x.setZero(); (void)x; }
-  stop_counting();
-  ASSERT_GE(new_probe, 1);
-  ASSERT_GE(g_malloc_calls.load(), 1);
+  const testing::AllocationCount eigen_probe = eigen_counting.stop();
+  ASSERT_GE(vector_probe.new_calls, 1);
+  ASSERT_GE(eigen_probe.malloc_calls, 1);
 
-  start_counting();
+  testing::ScopedAllocationCount counting;
   Eigen::internal::set_is_malloc_allowed(false);
   for (int i = 0; i < 8; ++i) m.compute(qs[i], i % 2 ? Side::Right : Side::Left, k);
   Eigen::internal::set_is_malloc_allowed(true);
-  stop_counting();
-  EXPECT_EQ(g_new_calls.load(), 0) << "operator new calls in 8 compute() calls";
-  EXPECT_EQ(g_malloc_calls.load(), 0) << "malloc calls in 8 compute() calls";
+  const testing::AllocationCount c = counting.stop();
+  EXPECT_EQ(c.new_calls, 0) << "operator new calls in 8 compute() calls";
+  EXPECT_EQ(c.malloc_calls, 0) << "malloc calls in 8 compute() calls";
 }
 
 }  // namespace

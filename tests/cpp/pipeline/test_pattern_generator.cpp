@@ -2,50 +2,13 @@
 // no heap allocation (a counting malloc/operator new interposed in this executable).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
+#include <vector>
 
+#include "fixtures/allocation_counter.hpp"
 #include "fixtures/hrp2like.hpp"
 #include "legmotion/pattern_generator.hpp"
-
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-extern "C" void __libc_free(void*);
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) { count(); return __libc_malloc(n); }
-void* calloc(std::size_t a, std::size_t b) { count(); return __libc_calloc(a, b); }
-void* realloc(void* p, std::size_t n) { count(); return __libc_realloc(p, n); }
-void free(void* p) { __libc_free(p); }
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : ENOMEM;
-}
-void* aligned_alloc(std::size_t a, std::size_t n) { count(); return __libc_memalign(a, n); }
-}
-void* operator new(std::size_t n) {
-  count();
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
 
 namespace legmotion {
 namespace {
@@ -65,29 +28,28 @@ TEST(PatternGenerator, CycleDoesNotAllocate) {
   PatternGenerator g = straight_walk(6);
   for (int k = 0; k < 20; ++k) g.step();  // first cycles may size solver workspaces
   long cycles = 0;
-  g_allocations = 0;
-  g_counting = true;
+  testing::ScopedAllocationCount counting;
   while (!g.finished()) {
     if (cycles == 150) g.change_footstep(2, Pose2{0.62, -0.07, 0.1});  // an event mid-walk
     g.step();
     ++cycles;
   }
-  g_counting = false;
+  const testing::AllocationCount c = counting.stop();
   EXPECT_GT(cycles, 1000);
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations over " << cycles << " cycles";
+  EXPECT_EQ(c.total(), 0) << "allocations over " << cycles << " cycles (" << c.new_calls << " operator new, "
+                          << c.malloc_calls << " malloc)";
   EXPECT_TRUE(g.failure().empty()) << g.failure();
 }
 
 TEST(PatternGenerator, CounterSeesAllocations) {
   // The counter itself must be able to fail the test above.
-  g_allocations = 0;
-  g_counting = true;
+  testing::ScopedAllocationCount counting;
   std::vector<double>* v = new std::vector<double>(100);
   void* p = std::malloc(64);
-  g_counting = false;
+  const testing::AllocationCount c = counting.stop();
   std::free(p);
   delete v;
-  EXPECT_GE(g_allocations.load(), 3);
+  EXPECT_GE(c.total(), 3);
 }
 
 TEST(PatternGenerator, StraightWalkInvariants) {

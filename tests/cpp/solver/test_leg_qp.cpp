@@ -12,46 +12,15 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 
+#include "fixtures/allocation_counter.hpp"
 #include "fixtures/hrp2like.hpp"
 #include "legmotion/model/robot_model.hpp"
 
-// ---- Allocation counter: every malloc/calloc/realloc and operator new of the process (including
-// those inside libeiquadprog and Eigen code compiled elsewhere) is counted while g_counting is set.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-namespace {
-bool g_counting = false;
-long g_allocations = 0;
-}  // namespace
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, n);
-}
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  void* p = __libc_malloc(n ? n : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
 using namespace legmotion;
+using legmotion::testing::AllocationCount;
+using legmotion::testing::ScopedAllocationCount;
 
 namespace {
 
@@ -583,24 +552,22 @@ TEST(LegQp, SolveDoesNotAllocate) {
       if (t % 7 == 0) syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);  // relaxed/hold
       if (t % 11 == 0) syn.in.q[2] = 2.0;                                                     // hold
       if (t % 13 == 0) syn.in.waist.velocity[0] = std::nan("");                               // invalid
-      g_allocations = 0;
       Eigen::internal::set_is_malloc_allowed(false);
-      g_counting = true;
+      ScopedAllocationCount counting;
       const LegQpResult& r = qp.solve(syn.in);
-      g_counting = false;
+      const AllocationCount c = counting.stop();
       Eigen::internal::set_is_malloc_allowed(true);
-      ASSERT_EQ(g_allocations, 0) << "status " << to_string(r.status) << " at trial " << t;
+      ASSERT_EQ(c.total(), 0) << "status " << to_string(r.status) << " at trial " << t;
       ++seen[static_cast<int>(r.status)];
     }
     for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 0) << to_string(static_cast<QpStatus>(k));
   }
   // The counter works.
-  g_allocations = 0;
-  g_counting = true;
+  ScopedAllocationCount counting;
   void* p = std::malloc(16);
-  g_counting = false;
+  const AllocationCount c = counting.stop();
   std::free(p);
-  EXPECT_EQ(g_allocations, 1);
+  EXPECT_EQ(c.total(), 1);
 }
 
 // ---------------------------------------------------------------------------------------------

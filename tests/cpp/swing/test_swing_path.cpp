@@ -9,29 +9,13 @@
 #include <random>
 #include <vector>
 
+#include "fixtures/soles.hpp"
+
 using namespace legmotion;
 using Eigen::Vector2d;
+using legmotion::testing::hrp2_sole;
 
 namespace {
-
-ConvexPolygon hrp2_sole() {
-  const std::vector<Vector2d> v = {{0.14, 0.069}, {-0.077, 0.069}, {-0.077, -0.069}, {0.14, -0.069}};
-  return ConvexPolygon::from_points(v);
-}
-
-ConvexPolygon random_polygon(std::mt19937& rng, double scale) {
-  std::uniform_int_distribution<int> count(3, 10);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (;;) {
-    std::vector<Vector2d> pts(static_cast<std::size_t>(count(rng)));
-    for (auto& p : pts) p = Vector2d(u(rng), u(rng));
-    try {
-      ConvexPolygon poly = ConvexPolygon::from_points(pts);
-      if (poly.area() > 0.05 * scale * scale) return poly;
-    } catch (const InvalidArgument&) {
-    }
-  }
-}
 
 std::vector<Vector2d> vertices(const SwingPath& p) {
   std::vector<Vector2d> v;
@@ -120,7 +104,7 @@ TEST(SwingPath, PathsAvoidTheInteriorAndAreShortestInTheirClass) {
   std::uniform_int_distribution<int> vias(1, 3);
   int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const ConvexPolygon region = random_polygon(rng, 1.0);
+    const ConvexPolygon region = legmotion::testing::random_polygon(rng, 1.0, 10, 0.05);
     Vector2d s, g;
     do s = Vector2d(u(rng), u(rng)); while (region.contains(s));
     do g = Vector2d(u(rng), u(rng)); while (region.contains(g));

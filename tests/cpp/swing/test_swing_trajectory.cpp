@@ -5,36 +5,23 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <new>
 #include <random>
 #include <vector>
 
+#include "fixtures/allocation_counter.hpp"
+#include "fixtures/soles.hpp"
+
 using namespace legmotion;
 using Eigen::Vector2d;
-
-// Counts heap allocations so the per-cycle calls can be checked allocation-free.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using legmotion::testing::hrp2_sole;
 
 namespace {
 
 constexpr double kDt = 0.005;
 constexpr double kSingleSupport = 0.7;
 constexpr double kStepHeight = 0.07;
-
-ConvexPolygon hrp2_sole() {
-  return ConvexPolygon::rectangle(-0.077, 0.14, -0.069, 0.069);
-}
 
 struct Sample {
   SwingReference ref;
@@ -346,7 +333,7 @@ TEST(SwingTrajectory, StraightPlannerCrossesWhereMinkowskiGoesAround) {
 TEST(SwingTrajectory, PerCycleCallsDoNotAllocate) {
   SwingTrajectory tr(hrp2_sole());
   tr.start(Side::Right, {0, 0, 0}, {-0.25, -0.19, 0}, {0.25, 0.05, 0.2}, kSingleSupport, kStepHeight);
-  const long before = g_allocations.load();
+  legmotion::testing::ScopedAllocationCount counting;
   Pose2 l = tr.landing();
   double sum = 0;
   while (!tr.finished()) {
@@ -354,7 +341,7 @@ TEST(SwingTrajectory, PerCycleCallsDoNotAllocate) {
     tr.set_landing(l);
     sum += tr.update().position.x();
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(counting.stop().total(), 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
 

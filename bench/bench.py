@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import gc
 import glob
 import json
 import math
@@ -337,6 +336,7 @@ def main(argv=None) -> int:
     results["goals"] = {
         "median_cycle_le_10us": lm_cycle["median"] <= 10.0,
         "p999_cycle_le_30us": lm_cycle["p999"] <= 30.0,
+        "p999_cycle_fastest_pass_le_30us": allc["total_us_fastest_pass"]["p999"] <= 30.0,
         "ge_100x_faster_than_pink_with_barrier": bool(pink_ratio >= 100.0),
         "zero_allocations": allc["allocations"] == 0,
     }
@@ -427,12 +427,13 @@ def print_table(r: Dict) -> None:
             fails = f", {p['failures']} cycles without a solution" if p.get("failures") else ""
             print(f"  {name:<18} {val:.2g}{extra} over {ag.get('compared')} cycles{fails}")
     g = r["goals"]
-    print("\ngoals: median <= 10 us: {}; p99.9 <= 30 us: {}; >= 100x faster than pink with barrier: {}; "
-          "zero allocations: {}".format(*("met" if g[k] else "MISSED" for k in
-                                          ("median_cycle_le_10us", "p999_cycle_le_30us",
-                                           "ge_100x_faster_than_pink_with_barrier", "zero_allocations"))))
+    print("\ngoals: median <= 10 us: {}; p99.9 <= 30 us: {} (fastest pass per cycle: {}); >= 100x faster than "
+          "pink with barrier: {}; zero allocations: {}".format(*("met" if g[k] else "MISSED" for k in
+                                                               ("median_cycle_le_10us", "p999_cycle_le_30us",
+                                                                "p999_cycle_fastest_pass_le_30us",
+                                                                "ge_100x_faster_than_pink_with_barrier",
+                                                                "zero_allocations"))))
 
 
 if __name__ == "__main__":
-    gc.collect()
     sys.exit(main())

@@ -58,6 +58,16 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true", help="do not draw the figures")
     run.add_argument("--quiet", "-q", action="store_true",
                      help="no progress bar and no summary on stderr")
+    sim = sub.add_parser("simulate", help="replay a run directory open loop in MuJoCo",
+                         description="Plays a run's joint trajectory on a free-floating MuJoCo model "
+                                     "of its robot (stiff position servos, no balance control) and "
+                                     "reports whether it stays up, its drift, slip and measured ZMP "
+                                     "(docs/simulation.md). Exit 0: stayed up; 1: fell; 2: refused.")
+    sim.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by 'legmotion run'")
+    sim.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the whole run)")
+    sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
+    sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
+    sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
     return parser
 
 
@@ -120,6 +130,30 @@ def _run(args) -> int:
     return result.exit_code
 
 
+def _simulate(args) -> int:
+    import json
+
+    if not os.path.isfile(os.path.join(args.run_dir, "trajectory.csv")):
+        sys.stderr.write(f"RUN_DIR: {args.run_dir} holds no trajectory.csv\n")
+        return EXIT_REFUSED
+    from legmotion.simulate import simulate_run
+
+    try:
+        result = simulate_run(args.run_dir, args.duration, args.kp, args.kd)
+    except ValueError as e:
+        sys.stderr.write(f"{' '.join(str(e).split())}\n")
+        return EXIT_REFUSED
+    sys.stdout.write(result.summary() + "\n")
+    if args.json:
+        from legmotion.run import write_file_atomic
+
+        doc = {"stayed_up": bool(result.stayed_up), "fall_time": result.fall_time,
+               "fall_reason": result.fall_reason, "metrics": result.metrics,
+               "settings": {"kp": args.kp, "kd": args.kd, "duration": args.duration}}
+        write_file_atomic(args.json, json.dumps(doc, indent=2, default=float))
+    return 0 if result.stayed_up else 1
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Console entry point; returns the exit status (``sys.exit(main())``)."""
     parser = build_parser()
@@ -129,6 +163,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_REFUSED
     if args.command == "run":
         return _run(args)
+    if args.command == "simulate":
+        return _simulate(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

@@ -148,3 +148,14 @@ generator: {swing_planner: straight, landing_modification: false}
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is False and rep["failure"]
     assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
+
+
+def test_simulate_refuses_a_folder_without_a_run(tmp_path):
+    proc = run_cli("simulate", tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().startswith("RUN_DIR:") and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_simulate_help_explains_itself():
+    proc = run_cli("simulate", "--help")
+    assert proc.returncode == 0 and "MuJoCo" in proc.stdout and "RUN_DIR" in proc.stdout

@@ -1,0 +1,618 @@
+"""Open-loop playback of a run's joint trajectory in a MuJoCo physics simulation.
+
+The generator plans with a cart-table model and checks the multi-body ZMP of the planned motion
+(:mod:`legmotion.multibody_zmp`); this module asks the remaining question: does the robot, with
+contact, friction and servo compliance, actually execute the motion? It is a check of the
+output, not part of the method: there is no balance controller, the joints play ``q(t)`` open loop.
+
+Model (built from the run's URDF through :class:`mujoco.MjSpec`):
+
+- the URDF links and joints (limits, inertias, effort limits as joint force limits), a free joint
+  on the root link, a ground plane z = 0;
+- one box collision geom per foot: the sole rectangle (``sole_polygon``) as its bottom face in
+  the sole frame, ``foot_height`` tall, friction ``friction``; the feet also collide with each
+  other;
+- per leg joint a position servo with a velocity reference, the stiff PD of a position
+  controlled robot, in one position actuator (gain ``kp``, bias ``-kp q - kd qdot``) whose control
+  is ``q_ref + (kd / kp) qdot_ref``:
+
+  .. math:: \\tau = k_p (q_{ref} - q) + k_d (\\dot q_{ref} - \\dot q),
+            \\qquad |\\tau| \\le \\tau_{max}\\ (\\text{URDF effort})
+
+  with rotor inertia ``armature`` and viscous ``damping`` on each joint; implicit-in-velocity
+  integration (``implicitfast``) keeps the stiff servo stable at ``timestep``;
+- ``q_ref``, ``qdot_ref`` are the run's ``q_*`` and ``qdot_*`` columns, linearly interpolated at
+  every physics step.
+
+Measured per physics step: the root (waist) pose, the sole frame poses, the ground contact force
+of each foot and its centre of pressure (contacts lie on z = 0, so the CoP is the normal-force
+weighted mean of the contact points, exact for the moment balance about the ground), and the ZMP
+of all ground contacts (the same over both feet). The ZMP is compared with the run's ``zmp_*``
+(multi-body ZMP of the planned motion) and ``zmp_ref_*`` columns at the control times, from
+contact moments and forces averaged over one control period centred on each time.
+
+The robot counts as fallen at the first time its waist is below ``fall_height_ratio`` times the
+initial waist height or the waist's z axis tilts more than ``fall_tilt_deg`` from vertical.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+__all__ = ["SimulationSettings", "SimulationModel", "SimulationResult", "build_model",
+           "load_run_trajectory", "simulate_trajectory", "simulate_run", "RunTrajectory",
+           "hold_first_sample"]
+
+SIDES = ("left", "right")
+_CSV_PREFIX = {"left": "lsole", "right": "rsole"}
+
+
+@dataclass
+class SimulationSettings:
+    kp: float = 1.0e5  # [N m/rad] servo stiffness
+    kd: float = 1.0e3  # [N m s/rad] servo damping (on the velocity error)
+    armature: float = 0.2  # [kg m^2] reflected rotor inertia per joint
+    damping: float = 1.0  # [N m s/rad] joint viscous friction
+    timestep: float = 0.001  # [s] physics step
+    friction: float = 1.0  # sliding friction coefficient sole / ground
+    contact_timeconst: float = 0.005  # [s] solref time constant of the contacts
+    contact_dampratio: float = 1.0
+    foot_height: float = 0.07  # [m] foot box height above the sole
+    feet_collide: bool = True  # the foot boxes collide with each other
+    fall_height_ratio: float = 0.8
+    fall_tilt_deg: float = 20.0
+    after_fall: float = 0.3  # [s] simulated after a fall is detected (to see it happen)
+    zmp_filter_window: float = 0.05  # [s] moving average of the filtered measured ZMP
+    transition_window: float = 0.05  # [s] left out around support changes in the steady errors
+    edge_tolerance: float = 0.005  # [m] ZMP this close to the support polygon edge: foot rolls
+
+    def validate(self) -> None:
+        positive = ("kp", "armature", "timestep", "friction", "contact_timeconst",
+                    "contact_dampratio", "foot_height", "fall_tilt_deg")
+        for name in positive:
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: must be positive and finite, got {v}")
+        for name in ("kd", "damping", "after_fall", "zmp_filter_window", "transition_window",
+                     "edge_tolerance"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: must be non-negative and finite, got {v}")
+        if not 0 < self.fall_height_ratio < 1:
+            raise ValueError(f"fall_height_ratio: must be in (0, 1), got {self.fall_height_ratio}")
+        if self.contact_timeconst < 2 * self.timestep:
+            raise ValueError("contact_timeconst: must be at least 2 x timestep "
+                             f"({self.contact_timeconst} < 2 x {self.timestep})")
+
+
+@dataclass
+class SimulationModel:
+    model: Any  # mujoco.MjModel
+    joint_names: List[str]
+    qpos_index: np.ndarray  # (12,) qpos address of each leg joint
+    qvel_index: np.ndarray  # (12,)
+    actuator_index: np.ndarray  # (12,)
+    root_body: int
+    foot_geoms: Dict[str, int]  # side -> geom id
+    sole_sites: Dict[str, int]  # side -> site id (the sole frame)
+    floor_geom: int
+    sole_polygon: np.ndarray  # (M, 2) sole frame
+    mass: float
+    settings: SimulationSettings
+
+
+@dataclass
+class RunTrajectory:
+    """The columns of trajectory.csv the simulation uses."""
+
+    t: np.ndarray  # (N,)
+    q: np.ndarray  # (N, 12)
+    qdot: np.ndarray  # (N, 12)
+    waist: np.ndarray  # (N, 7) x y z qx qy qz qw
+    soles: Dict[str, np.ndarray]  # side -> (N, 7)
+    support: List[str]  # left / right / double
+    zmp: np.ndarray  # (N, 2) multi-body ZMP of the planned motion
+    zmp_ref: np.ndarray  # (N, 2)
+    joint_names: List[str]
+    urdf: str
+    sole_frames: Dict[str, str]
+    sole_polygon: np.ndarray
+    root_link: str
+
+
+@dataclass
+class SimulationResult:
+    stayed_up: bool
+    fall_time: Optional[float]  # [s] first time the fall criterion held
+    fall_reason: str  # "" when it stayed up
+    simulated_time: float  # [s]
+    metrics: Dict[str, Any]
+    settings: Dict[str, Any]
+    # Per physics step:
+    time: np.ndarray  # (K,)
+    waist: np.ndarray  # (K, 7) x y z qx qy qz qw
+    soles: Dict[str, np.ndarray]  # side -> (K, 7)
+    foot_force: Dict[str, np.ndarray]  # side -> (K, 3) ground reaction force, world [N]
+    foot_cop: Dict[str, np.ndarray]  # side -> (K, 2) centre of pressure, NaN without contact
+    zmp: np.ndarray  # (K, 2) ZMP of all ground contacts, NaN without contact
+    tilt_deg: np.ndarray  # (K,)
+    # At the control times of the run (up to the end of the simulation):
+    control_time: np.ndarray  # (N,)
+    control_zmp: np.ndarray  # (N, 2) period-averaged measured ZMP
+    control_zmp_filtered: np.ndarray  # (N, 2) averaged over zmp_filter_window
+
+    def summary(self) -> str:
+        m = self.metrics
+        state = "stayed up" if self.stayed_up else f"FELL at t = {self.fall_time:.3f} s ({self.fall_reason})"
+        return (f"{state}; max tilt {m['max_tilt_deg']:.2f} deg, min waist height ratio "
+                f"{m['min_waist_height_ratio']:.3f}, final waist drift {m['final_waist_drift']:.4f} m, "
+                f"ZMP - multibody ZMP rms {m['zmp_error']['rms']:.4f} / p99 {m['zmp_error']['p99']:.4f} m "
+                f"(filtered, away from support changes: rms {m['zmp_error_filtered_steady']['rms']:.4f} / "
+                f"p99 {m['zmp_error_filtered_steady']['p99']:.4f} m), ZMP on a sole edge "
+                f"{m['zmp_on_sole_edge_time']:.3f} s, "
+                f"max stance slip {m['max_slip']:.4f} m")
+
+
+# ---------------------------------------------------------------------------------------------
+# Model
+
+
+def _quat_wxyz(xyzw: Sequence[float]) -> np.ndarray:
+    x, y, z, w = xyzw
+    return np.array([w, x, y, z], dtype=float)
+
+
+def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, str],
+                sole_polygon: Sequence[Sequence[float]], root_link: str = "WAIST_LINK",
+                settings: Optional[SimulationSettings] = None) -> SimulationModel:
+    """The MuJoCo model of the robot on flat ground (see the module doc)."""
+    import mujoco
+
+    settings = settings or SimulationSettings()
+    settings.validate()
+    spec = mujoco.MjSpec.from_file(os.fspath(urdf))
+    spec.option.timestep = settings.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.compiler.fusestatic = False  # keep the sole frame bodies for their sites
+
+    root = spec.body(root_link)
+    if root is None:
+        raise ValueError(f"root_link: no body {root_link!r} in {urdf}")
+    root.add_freejoint(name="root")
+
+    floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                                    size=[0, 0, 0.05])
+    floor.friction = [settings.friction, 0.005, 0.0001]
+    spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
+
+    poly = np.asarray(sole_polygon, dtype=float)
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    half = [(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, settings.foot_height / 2]
+    centre = [(hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, settings.foot_height / 2]
+    solref = [settings.contact_timeconst, settings.contact_dampratio]
+    floor.solref = solref
+    for i, side in enumerate(SIDES):
+        body = spec.body(sole_frames[side])
+        if body is None:
+            raise ValueError(f"sole_frames.{side}: no link {sole_frames[side]!r} in {urdf}")
+        g = body.add_geom(name=f"{side}_foot", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
+                          pos=centre, rgba=[0.3, 0.3, 0.8, 1])
+        g.friction = [settings.friction, 0.005, 0.0001]
+        g.solref = solref
+        g.mass = 0.0  # the URDF inertials hold the foot mass
+        g.condim = 3
+        # Bits: floor = 1; each foot its own bit and collides with the floor and (optionally)
+        # the other foot.
+        g.contype = 2 << i
+        g.conaffinity = 1 | ((2 << (1 - i)) if settings.feet_collide else 0)
+        body.add_site(name=f"{side}_sole", pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
+    floor.contype = 1
+    floor.conaffinity = 2 | 4
+
+    for name in joint_names:
+        j = spec.joint(name)
+        if j is None:
+            raise ValueError(f"joint_names: no joint {name!r} in {urdf}")
+        j.armature = settings.armature
+        j.damping = [settings.damping, 0.0, 0.0]  # linear viscous term only
+        a = spec.add_actuator(name=f"servo_{name}", target=name,
+                              trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        a.set_to_position(kp=settings.kp, kv=settings.kd)
+        a.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+
+    model = spec.compile()
+    jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joint_names]
+    aid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"servo_{n}")
+           for n in joint_names]
+    return SimulationModel(
+        model=model, joint_names=list(joint_names),
+        qpos_index=np.array([model.jnt_qposadr[j] for j in jid]),
+        qvel_index=np.array([model.jnt_dofadr[j] for j in jid]),
+        actuator_index=np.array(aid),
+        root_body=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_link),
+        foot_geoms={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_foot")
+                    for s in SIDES},
+        sole_sites={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_sole")
+                    for s in SIDES},
+        floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
+        sole_polygon=poly, mass=float(np.sum(model.body_mass)), settings=settings)
+
+
+# ---------------------------------------------------------------------------------------------
+# Run directory
+
+
+def load_run_trajectory(run_dir: str) -> RunTrajectory:
+    with open(os.path.join(run_dir, "report.json")) as f:
+        report = json.load(f)
+    robot = report["robot"]
+    names = list(robot["joint_names"])
+    with open(os.path.join(run_dir, "trajectory.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{run_dir}/trajectory.csv: no rows")
+
+    def cols(keys):
+        return np.array([[float(r[k]) for k in keys] for r in rows])
+
+    pose = ("x", "y", "z", "qx", "qy", "qz", "qw")
+    has_qdot = f"qdot_{names[0]}" in rows[0]
+    t = cols(["t"])[:, 0]
+    q = cols([f"q_{n}" for n in names])
+    qdot = cols([f"qdot_{n}" for n in names]) if has_qdot else np.gradient(q, t, axis=0)
+    return RunTrajectory(
+        t=t, q=q, qdot=qdot, waist=cols([f"waist_{s}" for s in pose]),
+        soles={side: cols([f"{_CSV_PREFIX[side]}_{s}" for s in pose]) for side in SIDES},
+        support=[r["support"] for r in rows], zmp=cols(["zmp_x", "zmp_y"]),
+        zmp_ref=cols(["zmp_ref_x", "zmp_ref_y"]), joint_names=names, urdf=robot["urdf"],
+        sole_frames=dict(robot.get("sole_frames", {"left": "l_sole", "right": "r_sole"})),
+        sole_polygon=np.asarray(robot["sole_polygon"], dtype=float),
+        root_link=robot.get("root_link", "WAIST_LINK"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Simulation
+
+
+def _tilt_deg(quat_wxyz: np.ndarray) -> float:
+    w, x, y, z = quat_wxyz
+    zz = 1.0 - 2.0 * (x * x + y * y)  # R[2, 2]: cosine between body z and world z
+    return math.degrees(math.acos(max(-1.0, min(1.0, zz))))
+
+
+def _yaw(quat_wxyz: np.ndarray) -> float:
+    w, x, y, z = quat_wxyz
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    pts = sorted(set(map(tuple, np.round(points, 12))))
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _signed_margin(p: np.ndarray, hull: np.ndarray) -> float:
+    """Distance from p to the boundary of the convex polygon (CCW), positive inside."""
+    if len(hull) < 3:
+        return -math.inf
+    best = math.inf
+    for i in range(len(hull)):
+        a, b = hull[i], hull[(i + 1) % len(hull)]
+        e = b - a
+        n = np.array([-e[1], e[0]]) / np.linalg.norm(e)  # inward normal for CCW
+        best = min(best, float(np.dot(p - a, n)))
+    return best
+
+
+def _error_stats(err: np.ndarray) -> Dict[str, float]:
+    err = err[np.isfinite(err)]
+    if err.size == 0:
+        return {"rms": math.nan, "p99": math.nan, "max": math.nan, "samples": 0}
+    return {"rms": float(np.sqrt(np.mean(err ** 2))), "p99": float(np.percentile(err, 99)),
+            "max": float(np.max(err)), "samples": int(err.size)}
+
+
+def simulate_trajectory(sim: SimulationModel, traj: RunTrajectory,
+                        duration: Optional[float] = None) -> SimulationResult:
+    """Plays ``traj`` (q, qdot references; the first waist pose and q as the initial state) on
+    ``sim`` and measures what happened (see the module doc)."""
+    import mujoco
+
+    s = sim.settings
+    m = sim.model
+    d = mujoco.MjData(m)
+    t_ctrl = traj.t
+    t_end = float(t_ctrl[-1]) if duration is None else min(float(duration), float(t_ctrl[-1]))
+    steps = int(round((t_end - t_ctrl[0]) / s.timestep))
+
+    d.qpos[0:3] = traj.waist[0, 0:3]
+    d.qpos[3:7] = _quat_wxyz(traj.waist[0, 3:7])
+    d.qpos[sim.qpos_index] = traj.q[0]
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(m, d)
+    z0 = float(traj.waist[0, 2])
+    ratio = s.kd / s.kp
+
+    K = steps + 1
+    time = np.empty(K)
+    waist = np.empty((K, 7))
+    soles = {side: np.empty((K, 7)) for side in SIDES}
+    force = {side: np.zeros((K, 3)) for side in SIDES}
+    moment = {side: np.zeros((K, 2)) for side in SIDES}  # sum of p_xy * f_z
+    tilt = np.empty(K)
+    foot_contact_steps = 0
+    wrench = np.zeros(6)
+    geom_side = {sim.foot_geoms[side]: side for side in SIDES}
+    fall_time: Optional[float] = None
+    fall_reason = ""
+    stop_at = K
+
+    def record(k: int) -> None:
+        nonlocal foot_contact_steps
+        time[k] = d.time + t_ctrl[0]
+        waist[k, 0:3] = d.xpos[sim.root_body]
+        qw = d.xquat[sim.root_body]
+        waist[k, 3:7] = [qw[1], qw[2], qw[3], qw[0]]
+        tilt[k] = _tilt_deg(qw)
+        for side in SIDES:
+            sid = sim.sole_sites[side]
+            soles[side][k, 0:3] = d.site_xpos[sid]
+            qs = np.empty(4)
+            mujoco.mju_mat2Quat(qs, d.site_xmat[sid])
+            soles[side][k, 3:7] = [qs[1], qs[2], qs[3], qs[0]]
+        feet_touch = False
+        for c in range(d.ncon):
+            con = d.contact[c]
+            g1, g2 = con.geom1, con.geom2
+            if g1 in geom_side and g2 in geom_side:
+                feet_touch = True
+                continue
+            if sim.floor_geom not in (g1, g2):
+                continue
+            side = geom_side.get(g2 if g1 == sim.floor_geom else g1)
+            if side is None:
+                continue
+            mujoco.mj_contactForce(m, d, c, wrench)
+            frame = con.frame.reshape(3, 3)  # rows: normal, tangents (world)
+            f = frame.T @ wrench[0:3]  # force on geom2 from geom1 (world)
+            if g1 != sim.floor_geom:  # force on the foot is from the floor
+                f = -f
+            force[side][k] += f
+            moment[side][k] += con.pos[0:2] * f[2]
+        if feet_touch:
+            foot_contact_steps += 1
+
+    record(0)
+    for k in range(1, K):
+        t = t_ctrl[0] + k * s.timestep
+        # Reference at the end of this step (the servo tracks the target it is heading for).
+        qref = np.array([np.interp(t, t_ctrl, traj.q[:, j]) for j in range(traj.q.shape[1])])
+        vref = np.array([np.interp(t, t_ctrl, traj.qdot[:, j]) for j in range(traj.q.shape[1])])
+        d.ctrl[sim.actuator_index] = qref + ratio * vref
+        mujoco.mj_step(m, d)
+        record(k)
+        if fall_time is None:
+            if waist[k, 2] < s.fall_height_ratio * z0:
+                fall_time, fall_reason = float(time[k]), (
+                    f"waist height {waist[k, 2]:.3f} m < {s.fall_height_ratio} x {z0:.3f} m")
+            elif tilt[k] > s.fall_tilt_deg:
+                fall_time, fall_reason = float(time[k]), (
+                    f"waist tilt {tilt[k]:.1f} deg > {s.fall_tilt_deg} deg")
+            if fall_time is not None:
+                stop_at = min(K, k + 1 + int(round(s.after_fall / s.timestep)))
+        if k + 1 >= stop_at:
+            break
+    n = stop_at
+    time, waist, tilt = time[:n], waist[:n], tilt[:n]
+    soles = {side: v[:n] for side, v in soles.items()}
+    force = {side: v[:n] for side, v in force.items()}
+    moment = {side: v[:n] for side, v in moment.items()}
+
+    cop = {}
+    for side in SIDES:
+        fz = force[side][:, 2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cop[side] = np.where((fz > 1e-6)[:, None], moment[side] / fz[:, None], np.nan)
+    fz_all = force["left"][:, 2] + force["right"][:, 2]
+    mom_all = moment["left"] + moment["right"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zmp = np.where((fz_all > 1e-6)[:, None], mom_all / fz_all[:, None], np.nan)
+
+    # ZMP at the control times that were simulated, from contact moments and forces averaged over
+    # one control period (raw) and over ``zmp_filter_window`` (the low-pass of a force sensor).
+    dt_ctrl = float(np.median(np.diff(t_ctrl))) if len(t_ctrl) > 1 else s.timestep
+    n_ctrl = int(np.searchsorted(t_ctrl, time[-1] + 1e-9, side="right"))
+    control_time = t_ctrl[:n_ctrl]
+    cfz = np.concatenate([[0.0], np.cumsum(fz_all)])
+    cmom = np.vstack([np.zeros((1, 2)), np.cumsum(mom_all, axis=0)])
+
+    def averaged(window: float) -> np.ndarray:
+        half = max(0, int(round(window / s.timestep / 2)))
+        out = np.full((n_ctrl, 2), np.nan)
+        for i, tc in enumerate(control_time):
+            k = int(round((tc - t_ctrl[0]) / s.timestep))
+            a, b = max(0, k - half), min(n, k + half + 1)
+            fzs = cfz[b] - cfz[a]
+            if fzs > 1e-6:
+                out[i] = (cmom[b] - cmom[a]) / fzs
+        return out
+
+    control_zmp = averaged(dt_ctrl)
+    control_zmp_filtered = averaged(s.zmp_filter_window)
+
+    metrics = _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time,
+                       control_zmp, control_zmp_filtered, fall_time, z0)
+    metrics["feet_contact_time"] = foot_contact_steps * s.timestep
+    return SimulationResult(
+        stayed_up=fall_time is None, fall_time=fall_time, fall_reason=fall_reason,
+        simulated_time=float(time[-1] - time[0]), metrics=metrics, settings=asdict(s),
+        time=time, waist=waist, soles=soles, foot_force=force, foot_cop=cop, zmp=zmp,
+        tilt_deg=tilt, control_time=control_time, control_zmp=control_zmp,
+        control_zmp_filtered=control_zmp_filtered)
+
+
+def _stance_intervals(support: List[str], side: str) -> List[Tuple[int, int]]:
+    """[start, end) control indices over which the run plans ``side`` to stand."""
+    standing = [sp in (side, "double") for sp in support]
+    out, start = [], None
+    for i, st in enumerate(standing + [False]):
+        if st and start is None:
+            start = i
+        elif not st and start is not None:
+            out.append((start, i))
+            start = None
+    return out
+
+
+def _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time, control_zmp,
+             control_zmp_filtered, fall_time, z0) -> Dict[str, Any]:
+    s = sim.settings
+    n_ctrl = len(control_time)
+    # Only up to the fall: after it the comparison says nothing about the plan.
+    valid_ctrl = n_ctrl if fall_time is None else int(np.searchsorted(control_time, fall_time))
+    valid_k = len(time) if fall_time is None else int(np.searchsorted(time, fall_time))
+    valid_k = max(valid_k, 1)
+    zmp_err = np.linalg.norm(control_zmp[:valid_ctrl] - traj.zmp[:valid_ctrl], axis=1)
+    zmp_ref_err = np.linalg.norm(control_zmp[:valid_ctrl] - traj.zmp_ref[:valid_ctrl], axis=1)
+    zmp_filt_err = np.linalg.norm(control_zmp_filtered[:valid_ctrl] - traj.zmp[:valid_ctrl], axis=1)
+    # Away from support changes: where the planned and the real contact switch are not at the
+    # same instant the ZMP jumps between the feet and the difference says little about tracking.
+    sup = traj.support[:valid_ctrl]
+    change_t = [traj.t[i] for i in range(1, len(sup)) if sup[i] != sup[i - 1]]
+    steady = np.ones(valid_ctrl, dtype=bool)
+    for tc in change_t:
+        steady &= np.abs(control_time[:valid_ctrl] - tc) > s.transition_window
+
+    planned_waist = np.column_stack([np.interp(time, traj.t, traj.waist[:, i]) for i in range(3)])
+    drift = np.linalg.norm(waist[:, 0:3] - planned_waist, axis=1)
+    drift_xy = np.linalg.norm(waist[:, 0:2] - planned_waist[:, 0:2], axis=1)
+
+    # Slip: horizontal motion of a sole over each interval the run plans it to stand on, measured
+    # from a control period after the interval starts (touch-down settling) to its end.
+    slip = {side: 0.0 for side in SIDES}
+    slip_yaw = {side: 0.0 for side in SIDES}
+    settle = 0.02
+    for side in SIDES:
+        for a, b in _stance_intervals(traj.support[:valid_ctrl], side):
+            ta, tb = traj.t[a] + (settle if a > 0 else 0.0), traj.t[b - 1]
+            ka = int(np.searchsorted(time, ta))
+            kb = min(int(np.searchsorted(time, tb)), valid_k - 1)
+            if kb <= ka:
+                continue
+            p = soles[side][ka:kb + 1, 0:2]
+            slip[side] = max(slip[side], float(np.max(np.linalg.norm(p - p[0], axis=1))))
+            yaws = np.array([_yaw(_quat_wxyz(qq)) for qq in soles[side][ka:kb + 1:10, 3:7]])
+            dy = np.abs(np.angle(np.exp(1j * (yaws - yaws[0]))))
+            slip_yaw[side] = max(slip_yaw[side], math.degrees(float(np.max(dy))))
+
+    # Margin of the measured ZMP inside the support polygon of the feet in contact (simulated
+    # sole poses), per control time: where it reaches 0 the feet start to rotate about an edge.
+    margins = np.full(valid_ctrl, np.nan)
+    for i in range(valid_ctrl):
+        k = min(int(round((control_time[i] - traj.t[0]) / s.timestep)), len(time) - 1)
+        corners = []
+        for side in SIDES:
+            if force[side][k, 2] > 0.02 * sim.mass * 9.81:
+                R = _rotation_xyzw(soles[side][k, 3:7])
+                for c in sim.sole_polygon:
+                    corners.append((soles[side][k, 0:3] + R @ np.array([c[0], c[1], 0.0]))[0:2])
+        if corners and np.all(np.isfinite(control_zmp[i])):
+            margins[i] = _signed_margin(control_zmp[i], _hull(np.array(corners)))
+    finite = np.isfinite(margins)
+    min_margin_i = int(np.nanargmin(margins)) if finite.any() else None
+
+    end_planned = traj.waist[min(valid_ctrl, n_ctrl) - 1] if valid_ctrl > 0 else traj.waist[0]
+    return {
+        "mass": sim.mass,
+        "initial_waist_height": z0,
+        "min_waist_height_ratio": float(np.min(waist[:valid_k, 2]) / z0),
+        "max_tilt_deg": float(np.max(tilt[:valid_k])),
+        "max_tilt_time": float(time[int(np.argmax(tilt[:valid_k]))]),
+        "final_waist_drift": float(drift[valid_k - 1]),
+        "final_waist_drift_xy": float(drift_xy[valid_k - 1]),
+        "max_waist_drift": float(np.max(drift[:valid_k])),
+        "final_waist_planned": [float(v) for v in end_planned[0:3]],
+        "final_waist_simulated": [float(v) for v in waist[valid_k - 1, 0:3]],
+        "zmp_error": _error_stats(zmp_err),
+        "zmp_ref_error": _error_stats(zmp_ref_err),
+        "zmp_error_filtered": _error_stats(zmp_filt_err),
+        "zmp_error_steady": _error_stats(zmp_err[steady]),
+        "zmp_error_filtered_steady": _error_stats(zmp_filt_err[steady]),
+        "zmp_on_sole_edge_time": float(np.sum(margins[finite] < s.edge_tolerance)
+                                       * (np.median(np.diff(control_time))
+                                          if len(control_time) > 1 else 0.0)),
+        "zmp_error_max_time": (float(control_time[int(np.nanargmax(zmp_err))])
+                               if np.isfinite(zmp_err).any() else None),
+        "min_zmp_margin": float(margins[min_margin_i]) if min_margin_i is not None else None,
+        "min_zmp_margin_time": (float(control_time[min_margin_i])
+                                if min_margin_i is not None else None),
+        "slip": slip,
+        "slip_yaw_deg": slip_yaw,
+        "max_slip": max(slip.values()),
+        "max_normal_force": {side: float(np.max(force[side][:valid_k, 2])) for side in SIDES},
+    }
+
+
+def _rotation_xyzw(q: np.ndarray) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def hold_first_sample(traj: RunTrajectory, duration: float) -> RunTrajectory:
+    """``traj``'s first sample held for ``duration`` [s] (standing still in the initial posture)."""
+    dt = float(traj.t[1] - traj.t[0]) if len(traj.t) > 1 else 0.005
+    n = int(round(duration / dt)) + 1
+
+    def rep(a: np.ndarray) -> np.ndarray:
+        return np.repeat(a[:1], n, axis=0)
+
+    return RunTrajectory(
+        t=traj.t[0] + dt * np.arange(n), q=rep(traj.q), qdot=np.zeros((n, traj.q.shape[1])),
+        waist=rep(traj.waist), soles={k: rep(v) for k, v in traj.soles.items()},
+        support=["double"] * n, zmp=rep(traj.zmp), zmp_ref=rep(traj.zmp_ref),
+        joint_names=traj.joint_names, urdf=traj.urdf, sole_frames=traj.sole_frames,
+        sole_polygon=traj.sole_polygon, root_link=traj.root_link)
+
+
+def simulate_run(run_dir: str, duration: Optional[float] = None, kp: Optional[float] = None,
+                 kd: Optional[float] = None,
+                 settings: Optional[SimulationSettings] = None) -> SimulationResult:
+    """Builds the model of the run's robot and plays its trajectory.csv open loop.
+
+    ``duration`` [s] cuts the playback short; ``kp`` [N m/rad] and ``kd`` [N m s/rad], when
+    given, replace the servo gains of ``settings`` (default :class:`SimulationSettings`:
+    kp = 1e5, kd = 1e3).
+    """
+    settings = SimulationSettings(**asdict(settings)) if settings else SimulationSettings()
+    if kp is not None:
+        settings.kp = float(kp)
+    if kd is not None:
+        settings.kd = float(kd)
+    traj = load_run_trajectory(run_dir)
+    sim = build_model(traj.urdf, traj.joint_names, traj.sole_frames, traj.sole_polygon,
+                      traj.root_link, settings)
+    return simulate_trajectory(sim, traj, duration)

@@ -22,6 +22,7 @@ import json
 import math
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -173,8 +174,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer passes (a smoke run, not a measurement)")
     ap.add_argument("--results", default=os.path.join(HERE, "results.json"), help="where to write the json")
-    ap.add_argument("--work", default=None, help="folder for the intermediate files (default: a temp dir)")
-    ap.add_argument("--no-rt", action="store_true", help="do not run the C++ bench under SCHED_FIFO (chrt)")
+    ap.add_argument("--work", default=None,
+                    help="folder for the intermediate files, kept (default: a temporary folder, removed)")
+    ap.add_argument("--no-rt", action="store_true", help="skip the extra C++ run under SCHED_FIFO (chrt)")
     args = ap.parse_args(argv)
 
     from legmotion import _core as core
@@ -200,9 +202,9 @@ def main(argv=None) -> int:
         files.append(out)
         stems.append(stem)
 
-    # 2. C++: under SCHED_FIFO when allowed (a control loop runs real-time; ordinary time sharing
-    # with the other processes of this machine puts their time slices into the tail), and once
-    # more under the default scheduler for comparison.
+    # 2. C++, under the default scheduler (the headline numbers), then once more under SCHED_FIFO
+    # when allowed (as a control loop would run; on this kind of shared virtual machine it does
+    # not remove the tail, see bench/README.md).
     exe = find_bench_binary()
     rt = [] if args.no_rt else ["chrt", "-f", "10"]
     if rt and subprocess.run(rt + ["true"], capture_output=True).returncode != 0:
@@ -218,8 +220,7 @@ def main(argv=None) -> int:
         subprocess.run(prefix + [exe, "--out", out_dir] + cmd[1:], check=True)
         with open(os.path.join(out_dir, "cpp.json")) as fh:
             cpp_runs[label] = json.load(fh)
-    scheduling = runs[-1][0]
-    cpp = cpp_runs[scheduling]
+    cpp = cpp_runs["default"]
 
     # 3. Python binding
     print("bench: the same walks from Python (gen.step())", file=sys.stderr)
@@ -293,11 +294,14 @@ def main(argv=None) -> int:
         "load_average_after": load_average(),
         "quick": bool(args.quick),
         "passes": passes,
-        "scheduling": ("C++ bench under SCHED_FIFO priority 10 (chrt -f 10); Python parts under the default "
-                       "scheduler" if scheduling == "sched_fifo" else "default scheduler (SCHED_OTHER) throughout"),
+        "scheduling": "default scheduler (SCHED_OTHER); the C++ walks once more under SCHED_FIFO priority 10 "
+                      "(cycle_us_sched_fifo)" if "sched_fifo" in cpp_runs else "default scheduler (SCHED_OTHER)",
         "legmotion": {
             "cycle_us": {k: lm_cycle[k] for k in ("median", "p99", "p999", "max", "mean", "n")},
-            "cycle_us_default_scheduling": cpp_runs["default"]["all"]["stages_us"]["total"],
+            "cycle_us_sched_fifo": (cpp_runs["sched_fifo"]["all"]["stages_us"]["total"]
+                                    if "sched_fifo" in cpp_runs else None),
+            "cycle_us_fastest_pass_sched_fifo": (cpp_runs["sched_fifo"]["all"]["total_us_fastest_pass"]
+                                                 if "sched_fifo" in cpp_runs else None),
             "cycle_us_after_20_cycles": allc["stages_us_after_20_cycles"]["total"],
             "cycle_us_fastest_pass": allc["total_us_fastest_pass"],
             "stages_us": {s: allc["stages_us"][s] for s in STAGES},
@@ -345,6 +349,8 @@ def main(argv=None) -> int:
         json.dump(results, fh, indent=2)
         fh.write("\n")
     print_table(results)
+    if not args.work:
+        shutil.rmtree(work, ignore_errors=True)
     print(f"\nwritten {os.path.relpath(args.results, os.getcwd())} in {results['wall_time_s']} s", file=sys.stderr)
     return 0
 
@@ -368,7 +374,8 @@ def print_table(r: Dict) -> None:
     for s in STAGES:
         row(f"  {s}", lm["stages_us"][s])
     row("total, clock around step() (C++)", lm["external_us"])
-    row("total, default scheduler (C++)", lm["cycle_us_default_scheduling"])
+    if lm["cycle_us_sched_fifo"]:
+        row("total, under SCHED_FIFO (C++)", lm["cycle_us_sched_fifo"])
     row(f"total, fastest of {r['passes']['cpp']} passes per cycle", lm["cycle_us_fastest_pass"])
     row("gen.step() from Python", lm["python_step_us"])
     if lm["python_binding_overhead_us"]:

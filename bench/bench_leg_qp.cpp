@@ -20,15 +20,7 @@
 #include <proxsuite/proxqp/dense/dense.hpp>
 #endif
 
-namespace {
-
-std::string g_source_dir;
-std::string bench_source_dir() { return g_source_dir; }
-
-}  // namespace
-
-#define LEGMOTION_SOURCE_DIR bench_source_dir()
-#include "../tests/cpp/fixtures/hrp2like.hpp"
+#include "fixtures/hrp2like.hpp"  // LEGMOTION_SOURCE_DIR comes from CMake
 
 using namespace legmotion;
 using Clock = std::chrono::steady_clock;
@@ -102,11 +94,7 @@ void print_row(const char* name, const Summary& s) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const std::string file = __FILE__;  // <source_dir>/bench/bench_leg_qp.cpp
-  const std::size_t cut = file.rfind("bench/");
-  const std::string compiled_from = cut == std::string::npos || cut == 0 ? "." : file.substr(0, cut - 1);
-  g_source_dir = argc > 1 ? argv[1] : compiled_from;
+int main() {
   const RobotModel robot(testing::hrp2like_config());
   LegQpSettings settings;
   LegQp qp(robot, settings);

@@ -11,7 +11,7 @@
 // are written for the Python peers (bench/peers.py).
 //
 // Usage: bench_pattern_generator --out DIR [--passes N] [--batch-passes N] [--replay-passes N]
-//                                SCENARIO.txt...
+//                                [--dump FILE] SCENARIO.txt...
 // The scenario files are plain text written by bench/bench.py (format: read_scenario()). Writes
 // DIR/cpp.json and DIR/replay.txt.
 #include <algorithm>
@@ -26,6 +26,7 @@
 #include <new>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "legmotion/model/robot_model.hpp"
@@ -36,43 +37,16 @@
 #include <proxsuite/proxqp/dense/dense.hpp>
 #endif
 
-// ---- allocation counter ------------------------------------------------------------------------
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-extern "C" void __libc_free(void*);
+// ---- allocation counter: the tests' interposed malloc / operator new, without its GoogleTest case
+#define LEGMOTION_ALLOCATION_COUNTER_NO_TEST
+#include "fixtures/allocation_counter.hpp"
 
 namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+long counted_allocations() {
+  const legmotion::testing::AllocationCount c = legmotion::testing::stop_counting_allocations();
+  return c.total();
 }
 }  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) { count(); return __libc_malloc(n); }
-void* calloc(std::size_t a, std::size_t b) { count(); return __libc_calloc(a, b); }
-void* realloc(void* p, std::size_t n) { count(); return __libc_realloc(p, n); }
-void free(void* p) { __libc_free(p); }
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : ENOMEM;
-}
-void* aligned_alloc(std::size_t a, std::size_t n) { count(); return __libc_memalign(a, n); }
-}
-void* operator new(std::size_t n) {
-  count();
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
 
 using namespace legmotion;
 using Clock = std::chrono::steady_clock;
@@ -80,6 +54,13 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double us(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); }
+
+/// A pause between parts of the bench (each at most a few hundred ms of work), outside every
+/// timed region. Under SCHED_FIFO the kernel stops a task that ran sched_rt_runtime_us (950 ms)
+/// of the last second for the rest of that second (a 50 ms stall in the middle of a walk); the
+/// pauses keep the bench under that budget. They are rare: a core that has just been idle runs
+/// the next cycles more slowly.
+void pause_bench() { std::this_thread::sleep_for(std::chrono::milliseconds(60)); }
 
 // ---- GeneratorSettings by name ------------------------------------------------------------------
 // A field is set only if this build's GeneratorSettings has it (the settings struct grows with
@@ -401,11 +382,9 @@ WalkResult walk(const ScenarioSpec& sc, Samples* samples, std::vector<ReplayCycl
     const double t_next = static_cast<double>(k + 1) * dt;
     while (next_event < sc.events.size() && sc.events[next_event].time <= t_next + 1e-9) {
       const EventSpec& e = sc.events[next_event++];
-      const long a0 = g_allocations.load();
-      g_counting = true;
+      legmotion::testing::start_counting_allocations();
       g.change_footstep(static_cast<std::size_t>(e.step), e.pose);
-      g_counting = false;
-      w.event_allocations += g_allocations.load() - a0;
+      w.event_allocations += counted_allocations();
     }
     ReplayCycle rc;
     if (record) {
@@ -420,13 +399,11 @@ WalkResult walk(const ScenarioSpec& sc, Samples* samples, std::vector<ReplayCycl
         rc.phase = std::clamp((g.time() + dt - g.plan().step_start(i)) / g.plan()[i].single_support, 0.0, 1.0);
       }
     }
-    const long a0 = g_allocations.load();
-    g_counting = true;
+    legmotion::testing::start_counting_allocations();
     const auto t0 = Clock::now();
     const CycleOutput& o = g.step();
     const auto t1 = Clock::now();
-    g_counting = false;
-    const long a = g_allocations.load() - a0;
+    const long a = counted_allocations();
     w.allocations += a;
     if (k >= 20) w.allocations_late += a;
     if (samples) {
@@ -553,6 +530,7 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
   t_tot.reserve(n * passes);
   std::vector<Eigen::VectorXd> solution(n);
   std::vector<int> status(n), iterations(n);
+  pause_bench();
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t k = 0; k < n; ++k) {
       const ReplayCycle& c = rec[k];
@@ -601,6 +579,7 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
     in.single_support_phase = c.phase;
     std::vector<double> t_rep;
     const int repeats = 4000 * passes;
+    pause_bench();
     t_rep.reserve(repeats);
     for (int i = 0; i < repeats; ++i) {
       const auto t0 = Clock::now();
@@ -658,6 +637,7 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
   std::vector<double> t_cold, t_cold_cycle, t_warm, t_warm_cycle;
   bool warm_ready = false;
   for (int pass = 0; pass < passes; ++pass) {
+    pause_bench();
     for (std::size_t k = 0; k < n; ++k) {
       const ReplayCycle& c = rec[k];
       LegQpInput in;
@@ -757,6 +737,7 @@ int main(int argc, char** argv) {
     Samples mine;
     WalkResult w;
     long alloc = 0, alloc_late = 0, late_cycles = 0, event_alloc = 0, cycles = 0;
+    pause_bench();
     for (int p = 0; p < passes; ++p) {
       const bool rec = sc.replay && p == 0 && replay_spec == nullptr;
       w = walk(sc, &mine, rec ? &record : nullptr);
@@ -783,6 +764,7 @@ int main(int argc, char** argv) {
       best[c] = std::min(best[c], mine.v[1][k]);
     }
     std::vector<double> rates;
+    pause_bench();
     for (int p = 0; p < batch_passes; ++p) {
       const auto b = batch(sc);
       rates.push_back(static_cast<double>(b.first) / b.second);

@@ -100,25 +100,11 @@ bool set_setting(GeneratorSettings& s, const std::string& name, double v) {
   if (name == #field) return set_##field(s, v, 0);
   TRY(control_period) TRY(collision_avoidance) TRY(joint_limits) TRY(minkowski_planner) TRY(landing_modification)
   TRY(soft_waist_height) TRY(safety_distance) TRY(interaction_distance) TRY(damping) TRY(foot_margin)
-  TRY(landing_tolerance) TRY(reach_deadband) TRY(swing_offset_ratio) TRY(freeze_window_ratio) TRY(reach_lookahead)
-  TRY(lookahead_speedup) TRY(reach_double_support_gain) TRY(max_double_support_extension)
+  TRY(landing_tolerance) TRY(reach_deadband) TRY(swing_offset_ratio) TRY(freeze_window_ratio)
 #undef TRY
   return false;
 }
 
-/// The solver settings the generator derives from its own (pattern_generator.cpp).
-LegQpSettings qp_settings(const GeneratorSettings& s) {
-  LegQpSettings q;
-  q.control_period = s.control_period;
-  q.collision_avoidance = s.collision_avoidance;
-  q.joint_limits = s.joint_limits;
-  q.soft_waist_height = s.soft_waist_height;
-  q.safety_distance = s.safety_distance;
-  q.interaction_distance = s.interaction_distance;
-  q.damping = s.damping;
-  q.task_gain = 0.5 / s.control_period;
-  return q;
-}
 
 // ---- scenario files ----------------------------------------------------------------------------
 struct EventSpec {
@@ -519,7 +505,7 @@ ReplayResult replay(const ScenarioSpec& sc, std::vector<ReplayCycle>& rec, int p
   R.cycles = static_cast<long>(rec.size());
   R.passes = passes;
   const RobotModel model(sc.robot);
-  const LegQpSettings qs = qp_settings(sc.settings);
+  const LegQpSettings qs = sc.settings.qp_settings();
   LegQp qp(model, qs);
   LegKinematics kin;
   kin.resize(model.n_spheres());

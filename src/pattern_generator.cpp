@@ -104,8 +104,8 @@ struct PatternGenerator::Impl {
   double time() const { return static_cast<double>(cycle) * dt; }
 };
 
-namespace {
-LegQpSettings qp_settings(const GeneratorSettings& s) {
+LegQpSettings GeneratorSettings::qp_settings() const {
+  const GeneratorSettings& s = *this;
   LegQpSettings q;
   q.control_period = s.control_period;
   q.collision_avoidance = s.collision_avoidance;
@@ -117,7 +117,8 @@ LegQpSettings qp_settings(const GeneratorSettings& s) {
   q.task_gain = 0.5 / s.control_period;
   return q;
 }
-SwingSettings swing_settings(const GeneratorSettings& s) {
+SwingSettings GeneratorSettings::swing_settings() const {
+  const GeneratorSettings& s = *this;
   SwingSettings w;
   w.control_period = s.control_period;
   w.foot_margin = s.foot_margin;
@@ -126,7 +127,6 @@ SwingSettings swing_settings(const GeneratorSettings& s) {
   w.planner = s.minkowski_planner ? SwingPlanner::Minkowski : SwingPlanner::Straight;
   return w;
 }
-}  // namespace
 
 PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSettings& settings,
                                    const Pose2& start_left, const Pose2& start_right,
@@ -134,9 +134,9 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
                                    std::size_t max_footsteps)
     : settings_(settings) {
   settings_.validate();
-  const LegQpSettings qs = qp_settings(settings_);
+  const LegQpSettings qs = settings_.qp_settings();
   qs.validate();
-  const SwingSettings ss = swing_settings(settings_);
+  const SwingSettings ss = settings_.swing_settings();
   ss.validate();
   impl_.reset(new Impl(robot, qs, ss));
   Impl& I = *impl_;

@@ -16,6 +16,7 @@
 #include "legmotion/footstep_plan.hpp"
 #include "legmotion/model/robot_config.hpp"
 #include "legmotion/solver/leg_qp.hpp"
+#include "legmotion/swing/swing_trajectory.hpp"
 
 namespace legmotion {
 
@@ -44,6 +45,9 @@ struct GeneratorSettings {
   /// that part must not creep into the footprints (docs/pipeline.md).
   double reach_deadband = 0.05;
   void validate() const;
+  /// The settings of the stages derived from these (the task gain K = 0.5 / control_period).
+  LegQpSettings qp_settings() const;
+  SwingSettings swing_settings() const;
 };
 
 /// Result of a footstep change request.

@@ -59,6 +59,8 @@ void GeneratorSettings::validate() const {
   positive(damping, "damping");
   positive(landing_tolerance, "landing_tolerance");
   if (!std::isfinite(foot_margin) || foot_margin < 0.0) throw InvalidArgument("foot_margin", "must be non-negative");
+  if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)
+    throw InvalidArgument("reach_speed_limit", "must be positive");
   if (!std::isfinite(reach_deadband) || reach_deadband < 0.0)
     throw InvalidArgument("reach_deadband", "must be non-negative");
   if (interaction_distance <= safety_distance)
@@ -262,7 +264,7 @@ void PatternGenerator::refresh_overlap(std::size_t i) {
   if (!settings_.landing_modification || i >= I.plan.size()) return;
   const Footstep& st = I.plan[i];
   const Pose2 support = I.plan.foot_before_step(i, other(st.side));
-  const OverlapResult r = resolve_overlap(support, st.pose, I.sole, settings_.foot_margin);
+  const OverlapResult r = resolve_overlap(support, st.pose, I.sole, settings_.foot_margin, st.side);
   if (r.modified) {
     I.plan.set_landing(i, r.landing);
     footprints_[i].by_overlap = true;
@@ -359,10 +361,15 @@ const CycleOutput& PatternGenerator::step() {
       const double a = std::abs(e[k]) - settings_.reach_deadband;
       e[k] = a > 0.0 ? std::copysign(a, e[k]) : 0.0;
     }
+    // Bounded rate: e grows with the pose error (K x displacement), and a landing that jumps
+    // ahead of the swing reference would make the reference chase it.
+    const double en = e.norm();
+    if (en > settings_.reach_speed_limit) e *= settings_.reach_speed_limit / en;
     if (e.squaredNorm() > 0.0) {
       const std::size_t i = static_cast<std::size_t>(I.swinging);
       const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
-      const OverlapResult ov = resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin);
+      const OverlapResult ov =
+          resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin, I.plan[i].side);
       I.plan.set_landing(i, ov.landing);
       I.swing.correct_landing(ov.landing);
       footprints_[i].by_reach = true;
@@ -394,7 +401,8 @@ const CycleOutput& PatternGenerator::step() {
     if (miss > settings_.landing_tolerance || landed_world.translation().z() > settings_.landing_tolerance) {
       I.failed = true;
       failure_ = "step " + std::to_string(i) + " (" + to_string(I.plan[i].side) + "): the swing sole stopped " +
-                 std::to_string(miss) + " m from its landing position (blocked by the constraints)";
+                 std::to_string(miss) + " m from its landing position, " +
+                 std::to_string(landed_world.translation().z()) + " m above the ground (blocked by the constraints)";
     } else {
       ++I.landed;
     }

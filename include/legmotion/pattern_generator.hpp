@@ -44,6 +44,9 @@ struct GeneratorSettings {
   /// of Eq. (7) trades a small e against joint speed even when the landing is reachable, and
   /// that part must not creep into the footprints (docs/pipeline.md).
   double reach_deadband = 0.05;
+  /// ... and at most this fast [m/s] (2 m/s: 1 cm per 5 ms cycle, up to 32 cm over the final
+  /// approach of a 0.8 s swing).
+  double reach_speed_limit = 2.0;
   void validate() const;
   /// The settings of the stages derived from these (the task gain K = 0.5 / control_period).
   LegQpSettings qp_settings() const;

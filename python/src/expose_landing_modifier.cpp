@@ -14,9 +14,17 @@ void expose_landing_modifier(nb::module_& m) {
       .def_rw("landing", &OverlapResult::landing);
 
   m.attr("kOverlapEpsilon") = kOverlapEpsilon;
-  m.def("resolve_overlap", &resolve_overlap, nb::arg("support_sole"), nb::arg("landing"),
-        nb::arg("sole_polygon"), nb::arg("foot_margin"),
+  m.def("resolve_overlap",
+        nb::overload_cast<const Pose2&, const Pose2&, const ConvexPolygon&, double>(&resolve_overlap),
+        nb::arg("support_sole"), nb::arg("landing"), nb::arg("sole_polygon"), nb::arg("foot_margin"),
         "Section V-A: moves the landing out of the support sole by the minimum translation.");
+  m.def("resolve_overlap",
+        nb::overload_cast<const Pose2&, const Pose2&, const ConvexPolygon&, double, Side>(&resolve_overlap),
+        nb::arg("support_sole"), nb::arg("landing"), nb::arg("sole_polygon"), nb::arg("foot_margin"),
+        nb::arg("swing_side"),
+        "Section V-A without crossing the legs: the minimum translation that does not push the landing "
+        "across the support leg.");
+  m.attr("kCrossingCosine") = kCrossingCosine;
   m.def("apply_relaxation_feedback", &apply_relaxation_feedback, nb::arg("landing"),
         nb::arg("support_yaw"), nb::arg("e_xy"), nb::arg("dt"),
         "Eq. (10)-(11): landing - R_z(support_yaw) [e_x, e_y] dt.");

@@ -24,6 +24,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("foot_margin", &GeneratorSettings::foot_margin)
       .def_rw("landing_tolerance", &GeneratorSettings::landing_tolerance)
       .def_rw("reach_deadband", &GeneratorSettings::reach_deadband)
+      .def_rw("reach_speed_limit", &GeneratorSettings::reach_speed_limit)
       .def_rw("swing_offset_ratio", &GeneratorSettings::swing_offset_ratio)
 
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)

@@ -1,6 +1,8 @@
 #include "legmotion/landing/landing_modifier.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "legmotion/swing/swing_path.hpp"
 
@@ -22,6 +24,37 @@ OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
                                                 : region.edge_normal(region.closest_edge(origin));
   result.modified = true;
   result.translation = to_boundary + kOverlapEpsilon * outward;
+  result.landing.x += result.translation.x();
+  result.landing.y += result.translation.y();
+  return result;
+}
+
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
+                              const ConvexPolygon& sole_polygon, double foot_margin, Side swing_side) {
+  OverlapResult result;
+  result.landing = landing;
+  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, sole_polygon, foot_margin);
+  const Eigen::Vector2d origin(landing.x, landing.y);
+  if (!region.contains(origin)) return result;
+  // The swing foot's own side of the support sole: +y of the support for a left swing foot.
+  const Eigen::Vector2d own = (swing_side == Side::Left ? 1.0 : -1.0) *
+                              Eigen::Vector2d(-std::sin(support_sole.yaw), std::cos(support_sole.yaw));
+  // Leaving a convex region through edge i's supporting line takes the translation
+  // depth_i n_i; the minimum over all edges is the minimum translation of the unsided version.
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d best_normal = Eigen::Vector2d::Zero();
+  for (int i = 0; i < region.size(); ++i) {
+    const Eigen::Vector2d n = region.edge_normal(i);
+    if (n.dot(own) < -kCrossingCosine) continue;  // would push the foot across the support leg
+    const double depth = n.dot(region.vertex(i) - origin);
+    if (depth < best) {
+      best = depth;
+      best_normal = n;
+    }
+  }
+  if (!std::isfinite(best)) return resolve_overlap(support_sole, landing, sole_polygon, foot_margin);
+  result.modified = true;
+  result.translation = (std::max(best, 0.0) + kOverlapEpsilon) * best_normal;
   result.landing.x += result.translation.x();
   result.landing.y += result.translation.y();
   return result;

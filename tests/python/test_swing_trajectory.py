@@ -1,5 +1,6 @@
 """Bindings of the swing generator, the polygons and Section V-A against numpy brute force, and
 the Fig. 9 example."""
+import math
 import os
 import subprocess
 import sys
@@ -195,3 +196,32 @@ def test_fig9_example_writes_the_figure(tmp_path):
     img = mpimg.imread(out)
     assert img.shape[0] > 500 and img.shape[1] > 500
     assert np.std(img[..., :3]) > 0.05  # not a blank canvas
+
+
+def test_sided_overlap_removal_does_not_cross_the_legs():
+    """A left footstep placed on top of the right sole, slightly to its right, is moved to the
+    left (its own side), not across the right leg; the move still removes the overlap and is
+    never shorter than the unsided minimum translation."""
+    sole = lm.ConvexPolygon.from_points(np.array([[0.14, 0.069], [-0.077, 0.069], [-0.077, -0.069], [0.14, -0.069]]))
+    support = lm.Pose2(0.3, -0.1, 0.2)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        landing = lm.Pose2(support.x + rng.uniform(-0.15, 0.15), support.y + rng.uniform(-0.15, 0.15),
+                           rng.uniform(-0.5, 0.5))
+        free = lm.resolve_overlap(support, landing, sole, 0.03)
+        sided = lm.resolve_overlap(support, landing, sole, 0.03, lm.Side.Left)
+        assert sided.modified == free.modified
+        if not sided.modified:
+            continue
+        assert np.linalg.norm(sided.translation) >= np.linalg.norm(free.translation) - 1e-9
+        # Outside the forbidden region afterwards: no overlap left.
+        again = lm.resolve_overlap(support, sided.landing, sole, 0.03)
+        assert not again.modified
+        # Never pushed toward the right (the support leg's far side).
+        own = np.array([-math.sin(support.yaw), math.cos(support.yaw)])
+        t = np.asarray(sided.translation)
+        assert t @ own >= -0.5 * np.linalg.norm(t) - 1e-9
+    landing = lm.Pose2(0.3 + 0.01 * math.sin(0.2), -0.1 - 0.01 * math.cos(0.2), 0.2)  # 1 cm right of its centre
+    sided = lm.resolve_overlap(support, landing, sole, 0.03, lm.Side.Left)
+    own = np.array([-math.sin(0.2), math.cos(0.2)])
+    assert np.asarray(sided.translation) @ own > 0.1

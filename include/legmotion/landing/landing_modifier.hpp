@@ -35,6 +35,15 @@ OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
                               const ConvexPolygon& sole_polygon, double foot_margin);
 
 /// Eq. (10)-(11): landing - R_z(support_yaw) [e_x, e_y] dt (yaw kept).
+/// Section V-A for a swing foot of side `swing_side`: the minimum translation among those that
+/// do not push the landing across the support leg (through an edge of the region whose outward
+/// normal points to the far side, cosine below -kCrossingCosine with the swing foot's own side).
+/// An ill-placed left footstep on top of the right sole is moved left, not to the right of the
+/// right sole where the legs would cross deeply. The pattern generator uses this version.
+constexpr double kCrossingCosine = 0.5;
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
+                              const ConvexPolygon& sole_polygon, double foot_margin, Side swing_side);
+
 Pose2 apply_relaxation_feedback(const Pose2& landing, double support_yaw,
                                 const Eigen::Vector2d& e_xy, double dt);
 

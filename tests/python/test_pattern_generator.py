@@ -1,0 +1,142 @@
+"""The online pattern generator under ill-placed footsteps that change at any cycle.
+
+Random footstep sequences (overlapping, crossed, turned, out of reach) with random mid-walk
+changes: whatever happens, every cycle's output is finite, the legs never come closer than d_s
+(minus the discretization tolerance of docs/solver.md), joint angles and velocities stay within
+their limits, and the walk either completes with every sole on its realized footprint or stops
+with a failure reason.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import legmotion as lm
+from legmotion.robot_config import load_robot_config
+
+
+@pytest.fixture(scope="module")
+def robot():
+    cfg, info = load_robot_config("hrp2like")
+    return cfg, info, lm.RobotModel(cfg)
+
+
+def footstep(side, x, y, yaw, ss=0.7, ds=0.1, h=0.05):
+    f = lm.Footstep()
+    f.side = side
+    f.pose = lm.Pose2(x, y, yaw)
+    f.single_support, f.double_support, f.step_height = ss, ds, h
+    return f
+
+
+SEEDS = range(12)
+
+
+def random_walk(cfg, model, seed):
+    """One random walk; returns (completed, failure, dmin) after checking every cycle."""
+    rng = np.random.default_rng(seed)
+    gen = lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0.0, 0.095, 0.0),
+                              lm.Pose2(0.0, -0.095, 0.0), 0.4, 0.6)
+    n = 5
+    x = 0.0
+    for i in range(n):
+        side = lm.Side.Right if i % 2 == 0 else lm.Side.Left
+        x += rng.uniform(-0.05, 0.25)
+        nominal = -0.095 if side == lm.Side.Right else 0.095
+        gen.add_footstep(footstep(side, x, nominal + rng.uniform(-0.2, 0.12) * (1 if nominal > 0 else -1),
+                                  rng.uniform(-0.4, 0.4)))
+    changes = sorted(rng.uniform(0.5, 3.5, size=3))
+    vmax = model.velocity_limits()
+    lo, hi = model.lower_limits(), model.upper_limits()
+    dmin, prev_q = math.inf, gen.output().q.copy()
+    while not gen.finished():
+        if changes and gen.time() >= changes[0]:
+            changes.pop(0)
+            i = int(rng.integers(0, n))
+            p = gen.footprints()[i].given
+            status = gen.change_footstep(i, lm.Pose2(p.x + rng.uniform(-0.1, 0.1), p.y + rng.uniform(-0.1, 0.1),
+                                                     p.yaw + rng.uniform(-0.3, 0.3)))
+            assert status in (lm.ChangeStatus.Applied, lm.ChangeStatus.Frozen, lm.ChangeStatus.AlreadyLanded)
+        out = gen.step()
+        q = out.q
+        assert np.all(np.isfinite(q)) and np.all(np.isfinite(out.waist)) and math.isfinite(out.min_distance)
+        assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9)
+        assert np.all(np.abs(q - prev_q) <= vmax * 0.005 * (1 + 1e-9))
+        prev_q = q.copy()
+        dmin = min(dmin, out.min_distance)
+    if not gen.failure():
+        assert gen.steps_completed() == n
+        for fp in gen.footprints():
+            assert fp.landed
+            moved = math.hypot(fp.given.x - fp.realized.x, fp.given.y - fp.realized.y) > 1e-9 or \
+                abs(fp.given.yaw - fp.realized.yaw) > 1e-9
+            assert moved == (fp.by_overlap or fp.by_reach)
+    else:
+        assert "stopped" in gen.failure()
+    return not gen.failure(), gen.failure(), dmin
+
+
+@pytest.fixture(scope="module")
+def random_walks(robot):
+    cfg, _, model = robot
+    return {seed: random_walk(cfg, model, seed) for seed in SEEDS}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_random_ill_placed_footsteps(random_walks, seed):
+    completed, failure, dmin = random_walks[seed]
+    # docs/solver.md: the per-cycle linearization error stays within a few millimetres even
+    # with unreachable references at the velocity limits.
+    assert dmin >= 0.03 - 0.007, dmin
+
+
+def test_most_ill_placed_walks_complete(random_walks):
+    """Landing modification (overlap without crossing the legs, reachability feedback) turns
+    most ill-placed footsteps into a walk that completes: measured 11 of these 12."""
+    done = [s for s, (ok, _, _) in random_walks.items() if ok]
+    assert len(done) >= 10, {s: f for s, (ok, f, _) in random_walks.items() if not ok}
+
+
+def test_bad_inputs_are_refused_with_the_field_named(robot):
+    cfg, _, _ = robot
+    s = lm.GeneratorSettings()
+    s.control_period = -1.0
+    with pytest.raises(ValueError, match="control_period"):
+        lm.PatternGenerator(cfg, s, lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0))
+    gen = lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0))
+    with pytest.raises(ValueError, match=r"footsteps\[0\]\.x"):
+        gen.add_footstep(footstep(lm.Side.Right, float("nan"), -0.095, 0.0))
+    with pytest.raises(ValueError, match=r"footsteps\[0\]\.single_support"):
+        gen.add_footstep(footstep(lm.Side.Right, 0.1, -0.095, 0.0, ss=0.0))
+    gen.add_footstep(footstep(lm.Side.Right, 0.1, -0.095, 0.0))
+    with pytest.raises(ValueError, match=r"footsteps\[1\]\.side"):
+        gen.add_footstep(footstep(lm.Side.Right, 0.2, -0.095, 0.0))
+    with pytest.raises(ValueError, match=r"footsteps\[7\]"):
+        gen.change_footstep(7, lm.Pose2(0, 0, 0))
+    with pytest.raises(ValueError, match=r"footsteps\[0\]"):
+        gen.change_footstep(0, lm.Pose2(float("inf"), 0, 0))
+    # Nothing of the refused input was kept: the one valid footstep walks.
+    while not gen.finished():
+        gen.step()
+    assert gen.steps_completed() == 1 and not gen.failure()
+
+
+def test_start_stance_out_of_reach_is_refused(robot):
+    cfg, _, _ = robot
+    with pytest.raises(ValueError, match="start"):
+        lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0, 0.095, 0), lm.Pose2(0.0, -1.5, 0))
+
+
+def test_appended_footsteps_walk_on(robot):
+    """Footsteps appended while walking (a joystick) are followed without a pause."""
+    cfg, _, _ = robot
+    gen = lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0), 0.4, 0.6)
+    gen.add_footstep(footstep(lm.Side.Right, 0.1, -0.095, 0.0))
+    added = 1
+    while not gen.finished():
+        if added < 6 and gen.steps_completed() >= added - 1:
+            side = lm.Side.Right if added % 2 == 0 else lm.Side.Left
+            gen.add_footstep(footstep(side, 0.1 * (added + 1), -0.095 if side == lm.Side.Right else 0.095, 0.0))
+            added += 1
+        gen.step()
+    assert gen.steps_completed() == 6 and not gen.failure()

@@ -4,11 +4,10 @@
 # the swing leg is pushed outside.
 # Consecutive footprints are 0.28 m apart: closer ones would overlap (soles 0.217 m long), and
 # at 0.28 m the heel sphere of the front foot keeps about 0.04 m (> d_s) from the toe sphere of
-# the rear one while both stand. Single support lasts 0.9 s (with 0.8 s the multi-body ZMP
-# error grows to 3.1 cm, docs/experiments.md).
+# the rear one while both stand.
 name: cross-legged walking
 robot: hrp2like
-timing: {single_support: 0.9, double_support: 0.1, step_height: 0.07}
+timing: {single_support: 0.8, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0
 start:

@@ -3,7 +3,7 @@
 # The feet collide: shared/tools/check_run.py passes it only with --expect-collision.
 name: cross-legged walking, conventional generator
 robot: hrp2like
-timing: {single_support: 0.9, double_support: 0.1, step_height: 0.07}
+timing: {single_support: 0.8, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0
 start:

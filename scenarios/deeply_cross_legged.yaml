@@ -4,12 +4,12 @@
 # support foot (not around its outside), and the landing positions, not reachable, are moved
 # inside by the reachability feedback of Sec. V-B (modified_by: reach).
 # Consecutive footprints are 0.30 m apart so that the soles of the crossed pair do not overlap
-# and their foot spheres keep more than d_s while both stand. Single support lasts 1.0 s: the
+# and their foot spheres keep more than d_s while both stand. Single support lasts 0.9 s: the
 # landing changes come late in the swing (the ZMP fluctuation of the paper's Fig. 17), and with
-# 0.8 s the multi-body ZMP leaves the support polygon (docs/experiments.md).
+# 0.8 s the multi-body ZMP reaches the edge of the support polygon (docs/experiments.md).
 name: deeply cross-legged walking
 robot: hrp2like
-timing: {single_support: 1.0, double_support: 0.1, step_height: 0.07}
+timing: {single_support: 0.9, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0
 start:

@@ -4,7 +4,7 @@
 # its landing position and the walk fails (exit status 1: the expected outcome).
 name: deeply cross-legged walking, straight swing paths
 robot: hrp2like
-timing: {single_support: 1.0, double_support: 0.1, step_height: 0.07}
+timing: {single_support: 0.9, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0
 start:

@@ -59,6 +59,8 @@ void GeneratorSettings::validate() const {
   positive(damping, "damping");
   positive(landing_tolerance, "landing_tolerance");
   if (!std::isfinite(foot_margin) || foot_margin < 0.0) throw InvalidArgument("foot_margin", "must be non-negative");
+  if (!std::isfinite(com_feedback) || com_feedback < 0.0 || com_feedback > 2.0)
+    throw InvalidArgument("com_feedback", "must be between 0 and 2");
   if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)
     throw InvalidArgument("reach_speed_limit", "must be positive");
   if (!std::isfinite(reach_deadband) || reach_deadband < 0.0)
@@ -338,7 +340,14 @@ const CycleOutput& PatternGenerator::step() {
     swing_ref.velocity.setZero();
     out_.swing_reference = (I.support_world * I.held_other).translation();
   }
-  I.qp_in.waist = in_support(I.support_world, w.position, w.yaw, w.velocity, w.yaw_rate);
+  Eigen::Vector3d waist_target = w.position;
+  if (settings_.com_feedback > 0.0) {
+    // The whole-body COM (from the kinematics of this cycle's start) follows the COG generator's
+    // COG: the waist target moves by the horizontal COM error.
+    const Eigen::Vector3d com_world = I.support_world * I.kin.com;
+    waist_target.head<2>() += settings_.com_feedback * (I.cog->state().position - com_world).head<2>();
+  }
+  I.qp_in.waist = in_support(I.support_world, waist_target, w.yaw, w.velocity, w.yaw_rate);
   const auto t3 = Clock::now();
 
   // ---- constraint solver (Sec. III, Eq. 7-9)

@@ -38,6 +38,11 @@ struct GeneratorSettings {
   /// Swing pursuit delay t_offset and landing-change freeze window, as fractions of single
   /// support (Algorithm 1; SwingSettings). A longer delay lowers the lift-off acceleration of the
   /// swing leg, whose reaction moves the multi-body ZMP away from the cart-table one.
+  /// The waist target is the COG generator's COG plus the constant offset of the initial posture
+  /// (Section II), plus com_feedback times the horizontal error of the whole-body COM (from the
+  /// kinematics, legs included). 0 is the paper's constant offset; 0.5 halves the part of the
+  /// multi-body ZMP error that the swing leg's mass causes (docs/pipeline.md).
+  double com_feedback = 0.5;
   double swing_offset_ratio = 0.2;
   double freeze_window_ratio = 0.25;
   /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum

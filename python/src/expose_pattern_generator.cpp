@@ -26,6 +26,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("reach_deadband", &GeneratorSettings::reach_deadband)
       .def_rw("reach_speed_limit", &GeneratorSettings::reach_speed_limit)
       .def_rw("swing_offset_ratio", &GeneratorSettings::swing_offset_ratio)
+      .def_rw("com_feedback", &GeneratorSettings::com_feedback)
 
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
       .def("validate", &GeneratorSettings::validate);

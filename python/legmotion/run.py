@@ -131,6 +131,7 @@ def _settings_from(scenario: Scenario, core) -> Any:
     s.interaction_distance = g.interaction_distance
     s.damping = g.damping
     s.foot_margin = g.foot_margin
+    s.com_feedback = g.com_feedback
     return s
 
 

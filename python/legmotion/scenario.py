@@ -139,6 +139,9 @@ class GeneratorOptions:
     interaction_distance: float = 0.2  # d_i [m]
     damping: float = 1.5  # xi [m/s]
     foot_margin: float = 0.03  # [m]
+    # Added by this project (scenario-format.md allows added keys): the COM feedback on the
+    # waist reference, 0 = the paper's constant waist-COG offset (docs/pipeline.md).
+    com_feedback: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -429,6 +432,7 @@ def _parse_generator(node: _Node) -> GeneratorOptions:
         interaction_distance=node.number("interaction_distance", d.interaction_distance),
         damping=node.number("damping", d.damping),
         foot_margin=node.number("foot_margin", d.foot_margin),
+        com_feedback=node.number("com_feedback", d.com_feedback),
     )
     if opts.safety_distance < 0.0:
         raise node.err("safety_distance", f"must be non-negative, got {opts.safety_distance!r} m")
@@ -440,6 +444,8 @@ def _parse_generator(node: _Node) -> GeneratorOptions:
         raise node.err("damping", f"must be positive, got {opts.damping!r} m/s")
     if opts.foot_margin < 0.0:
         raise node.err("foot_margin", f"must be non-negative, got {opts.foot_margin!r} m")
+    if not 0.0 <= opts.com_feedback <= 2.0:
+        raise node.err("com_feedback", f"must be between 0 and 2, got {opts.com_feedback!r}")
     return opts
 
 

@@ -332,3 +332,15 @@ def test_every_shipped_scenario_loads(path):
     load_robot_config(sc.robot)
     for ev in sc.events:
         assert ev.time <= sc.end_time
+
+
+def test_com_feedback_key():
+    """The project's added generator key: default 0.5, 0 allowed (the paper's constant offset),
+    out-of-range values refused with the key named."""
+    from legmotion.scenario import ScenarioError, parse_scenario
+    base = "name: x\nrobot: hrp2like\nfootsteps:\n  - {side: right, x: 0.1, y: -0.095}\n"
+    assert parse_scenario(base).generator.com_feedback == 0.5
+    assert parse_scenario(base + "generator: {com_feedback: 0}\n").generator.com_feedback == 0.0
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(base + "generator: {com_feedback: -1}\n")
+    assert str(e.value).startswith("generator.com_feedback")

@@ -432,7 +432,7 @@ const CycleOutput& PatternGenerator::step() {
   out_.cog = I.cog->state().position;
   out_.zmp_ref = I.cog->state().zmp_ref;
   out_.zmp_plan = I.cog->state().zmp_plan;
-  out_.waist_reference = w.position;
+  out_.waist_reference = waist_target;
   out_.relaxation = r.e;
   out_.qp_status = r.status;
   out_.min_distance = std::numeric_limits<double>::infinity();

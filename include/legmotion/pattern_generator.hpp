@@ -95,7 +95,7 @@ struct CycleOutput {
   Eigen::Vector3d cog = Eigen::Vector3d::Zero();
   Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();
   Eigen::Vector2d zmp_plan = Eigen::Vector2d::Zero();
-  Eigen::Vector3d waist_reference = Eigen::Vector3d::Zero();
+  Eigen::Vector3d waist_reference = Eigen::Vector3d::Zero();  ///< the waist target the QP tracked (world)
   Eigen::Vector3d swing_reference = Eigen::Vector3d::Zero();  ///< world, swing sole origin
   Eigen::Vector3d relaxation = Eigen::Vector3d::Zero();       ///< e of Eq. (9)/(12)
   double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]

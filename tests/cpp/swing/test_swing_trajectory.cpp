@@ -113,9 +113,10 @@ TEST(SwingSettings, ValidateNamesTheField) {
 TEST(SwingTrajectory, ReachesTheLandingPoseExactly) {
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> ux(-0.1, 0.35), uy(-0.3, 0.1), uyaw(-0.8, 0.8);
-  for (SwingPlanner planner : {SwingPlanner::Minkowski, SwingPlanner::Straight}) {
+  for (int variant = 0; variant < 3; ++variant) {
     SwingSettings settings;
-    settings.planner = planner;
+    settings.planner = variant == 1 ? SwingPlanner::Straight : SwingPlanner::Minkowski;
+    settings.smooth_target = variant == 2;
     SwingTrajectory tr(hrp2_sole(), settings);
     for (int trial = 0; trial < 50; ++trial) {
       const Pose2 landing{ux(rng), uy(rng), uyaw(rng)};
@@ -139,6 +140,24 @@ TEST(SwingTrajectory, ReachesTheLandingPoseExactly) {
       EXPECT_FALSE(tr.set_landing({0, 0, 0}));
     }
   }
+}
+
+// The minimum-jerk timing of the target (smooth_target) starts the swing foot more gently: its
+// largest horizontal acceleration in the first fifth of the swing is below the constant-speed
+// target's, on the same path.
+TEST(SwingTrajectory, SmoothTargetStartsGently) {
+  const Pose2 landing{0.25, -0.19, 0.0};
+  double a_start[2] = {0, 0};
+  for (int smooth = 0; smooth < 2; ++smooth) {
+    SwingSettings settings;
+    settings.smooth_target = smooth == 1;
+    SwingTrajectory tr(hrp2_sole(), settings);
+    tr.start(Side::Right, {0, 0, 0}, {-0.25, -0.19, 0}, landing, kSingleSupport, kStepHeight);
+    for (int k = 0; k < 28; ++k) a_start[smooth] = std::max(a_start[smooth], tr.update().acceleration.head<2>().norm());
+    while (!tr.finished()) tr.update();
+    expect_at_landing(tr.reference(), landing);
+  }
+  EXPECT_LT(a_start[1], 0.8 * a_start[0]);
 }
 
 TEST(SwingTrajectory, YawTakesTheShortWay) {

@@ -114,7 +114,9 @@ def test_walk_invariants(runs, name):
     dmin = math.inf
     soles = {"left": [], "right": []}
     n = len(cols["t"])
-    qk = np.zeros(model.nq)
+    qk = pin.neutral(model)
+    for j, value in (robot.get("locked_joints") or {}).items():
+        qk[model.joints[model.getJointId(j)].idx_q] = value
     for k in range(n):
         qk[idx] = Q[k]
         pin.framesForwardKinematics(model, data, qk)

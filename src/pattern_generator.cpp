@@ -35,6 +35,18 @@ bool same_pose(const Pose2& a, const Pose2& b) {
   return std::abs(a.x - b.x) < 1e-9 && std::abs(a.y - b.y) < 1e-9 && std::abs(wrap_angle(a.yaw - b.yaw)) < 1e-9;
 }
 
+// Smallest surface distance over the collision pairs (the quantity of Fig. 7).
+double min_pair_distance(const RobotModel& model, const LegKinematics& kin) {
+  const auto& spheres = model.config().collision_spheres;
+  double dmin = std::numeric_limits<double>::infinity();
+  for (const auto& pr : model.collision_pairs()) {
+    const double d = (kin.sphere_centers.col(pr.first) - kin.sphere_centers.col(pr.second)).norm() -
+                     spheres[pr.first].radius - spheres[pr.second].radius;
+    dmin = std::min(dmin, d);
+  }
+  return dmin;
+}
+
 // A world reference (pose + twist) seen from the fixed support sole S.
 TaskReference in_support(const Eigen::Isometry3d& S, const Eigen::Vector3d& p, double yaw,
                          const Eigen::Vector3d& v, double yaw_rate) {
@@ -217,13 +229,7 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   out_.waist_reference = I.cog->waist().position;
   out_.swing_reference = out_.sole[index(Side::Right)].translation();
   out_.qp_status = QpStatus::Ok;
-  out_.min_distance = std::numeric_limits<double>::infinity();
-  const auto& pairs = I.model.collision_pairs();
-  for (const auto& pr : pairs) {
-    const double d = (I.kin.sphere_centers.col(pr.first) - I.kin.sphere_centers.col(pr.second)).norm() -
-                     robot.collision_spheres[pr.first].radius - robot.collision_spheres[pr.second].radius;
-    out_.min_distance = std::min(out_.min_distance, d);
-  }
+  out_.min_distance = min_pair_distance(I.model, I.kin);
 }
 
 PatternGenerator::~PatternGenerator() = default;
@@ -435,14 +441,7 @@ const CycleOutput& PatternGenerator::step() {
   out_.waist_reference = waist_target;
   out_.relaxation = r.e;
   out_.qp_status = r.status;
-  out_.min_distance = std::numeric_limits<double>::infinity();
-  const auto& pairs = I.model.collision_pairs();
-  const auto& spheres = I.model.config().collision_spheres;
-  for (const auto& pr : pairs) {
-    const double d = (I.kin.sphere_centers.col(pr.first) - I.kin.sphere_centers.col(pr.second)).norm() -
-                     spheres[pr.first].radius - spheres[pr.second].radius;
-    out_.min_distance = std::min(out_.min_distance, d);
-  }
+  out_.min_distance = min_pair_distance(I.model, I.kin);
   const auto t6 = Clock::now();
   out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
   out_.time_us.cog = elapsed_us(t1, t2);

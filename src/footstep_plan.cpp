@@ -1,5 +1,6 @@
 #include "legmotion/footstep_plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -21,14 +22,34 @@ void require_pose(const Pose2& p, const std::string& field) {
 }  // namespace
 
 FootstepPlan::FootstepPlan(const Pose2& start_left, const Pose2& start_right,
-                           double initial_double_support, double final_double_support)
-    : initial_ds_(initial_double_support), final_ds_(final_double_support) {
+                           double initial_double_support, double final_double_support,
+                           double control_period) {
   require_pose(start_left, "start.left");
   require_pose(start_right, "start.right");
   require_positive(initial_double_support, "initial_double_support");
   require_positive(final_double_support, "final_double_support");
+  require_finite(control_period, "control_period");
+  if (control_period < 0.0) throw InvalidArgument("control_period", "must be >= 0 (0: durations not rounded)");
+  dt_ = control_period;
   start_[0] = start_left;
   start_[1] = start_right;
+  initial_ = round(initial_double_support);
+  final_ = round(final_double_support);
+  end_period_ = initial_.periods;
+}
+
+RoundedDuration FootstepPlan::round(double requested) const {
+  RoundedDuration r;
+  r.requested = requested;
+  if (dt_ <= 0.0) {
+    r.used = requested;
+    return r;
+  }
+  const double n = std::round(requested / dt_);
+  if (!(n < 1e15)) throw InvalidArgument("control_period", "durations span too many control periods");
+  r.periods = std::max(1L, static_cast<long>(n));
+  r.used = static_cast<double>(r.periods) * dt_;
+  return r;
 }
 
 void FootstepPlan::push_back(const Footstep& step) {
@@ -38,11 +59,20 @@ void FootstepPlan::push_back(const Footstep& step) {
   require_positive(step.double_support, f + ".double_support");
   require_finite(step.step_height, f + ".step_height");
   if (step.step_height < 0.0) throw InvalidArgument(f + ".step_height", "must be non-negative");
-  const double t0 = steps_.empty() ? initial_ds_
-                                   : starts_.back() + steps_.back().single_support +
-                                         steps_.back().double_support;
-  steps_.push_back(step);
-  starts_.push_back(t0);
+  StepTiming timing;
+  timing.single_support = round(step.single_support);
+  timing.double_support = round(step.double_support);
+  Footstep used = step;
+  used.single_support = timing.single_support.used;
+  used.double_support = timing.double_support.used;
+  const double t0 = steps_.empty() ? initial_.used : landings_.back() + steps_.back().double_support;
+  const long k0 = end_period_;
+  const long k1 = k0 + timing.single_support.periods;
+  end_period_ = k1 + timing.double_support.periods;
+  steps_.push_back(used);
+  starts_.push_back(at_period(k0, t0));
+  landings_.push_back(at_period(k1, t0 + used.single_support));
+  timing_.push_back(timing);
 }
 
 void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
@@ -56,24 +86,26 @@ void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
 }
 
 double FootstepPlan::end_time() const {
-  if (steps_.empty()) return initial_ds_ + final_ds_;
-  return landing_time(steps_.size() - 1) + steps_.back().double_support + final_ds_;
+  if (dt_ > 0.0) return at_period(end_period_ + final_.periods, 0.0);
+  if (steps_.empty()) return initial_.used + final_.used;
+  return landing_time(steps_.size() - 1) + steps_.back().double_support + final_.used;
 }
 
 PhaseInfo FootstepPlan::phase_at(double t) const {
   PhaseInfo p;
-  if (t < initial_ds_ || steps_.empty()) {
-    if (steps_.empty() && t >= initial_ds_) {
+  const double initial_end = initial_.used;
+  if (t < initial_end || steps_.empty()) {
+    if (steps_.empty() && t >= initial_end) {
       p.kind = PhaseInfo::Kind::FinalDouble;
       p.step = 0;
-      p.t_start = initial_ds_;
-      p.t_end = initial_ds_ + final_ds_;
+      p.t_start = initial_end;
+      p.t_end = end_time();
       return p;
     }
     p.kind = PhaseInfo::Kind::InitialDouble;
     p.step = -1;
     p.t_start = 0.0;
-    p.t_end = initial_ds_;
+    p.t_end = initial_end;
     return p;
   }
   // Binary search for the last step that started at or before t.
@@ -83,7 +115,7 @@ PhaseInfo FootstepPlan::phase_at(double t) const {
     if (starts_[mid] <= t) lo = mid; else hi = mid;
   }
   const double land = landing_time(lo);
-  const double ds_end = land + steps_[lo].double_support;
+  const double ds_end = lo + 1 < steps_.size() ? starts_[lo + 1] : at_period(end_period_, land + steps_[lo].double_support);
   if (t < land) {
     p.kind = PhaseInfo::Kind::Single;
     p.step = static_cast<int>(lo);
@@ -104,7 +136,7 @@ PhaseInfo FootstepPlan::phase_at(double t) const {
     p.kind = PhaseInfo::Kind::FinalDouble;
     p.step = static_cast<int>(steps_.size());
     p.t_start = ds_end;
-    p.t_end = ds_end + final_ds_;
+    p.t_end = end_time();
   }
   return p;
 }

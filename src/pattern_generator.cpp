@@ -131,6 +131,8 @@ LegQpSettings GeneratorSettings::qp_settings() const {
   q.interaction_distance = s.interaction_distance;
   q.damping = s.damping;
   q.task_gain = 0.5 / s.control_period;
+  q.waist_yaw_relaxation = s.waist_yaw_relaxation;
+  q.waist_yaw_weight = s.waist_yaw_weight;
   return q;
 }
 SwingSettings GeneratorSettings::swing_settings() const {
@@ -157,7 +159,8 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   impl_.reset(new Impl(robot, qs, ss));
   Impl& I = *impl_;
   I.dt = settings_.control_period;
-  I.plan = FootstepPlan(start_left, start_right, initial_double_support, final_double_support);
+  // Durations are rounded to whole control periods here, once for every stage (footstep_plan.hpp).
+  I.plan = FootstepPlan(start_left, start_right, initial_double_support, final_double_support, I.dt);
   I.plan.reserve(max_footsteps);
   footprints_.reserve(max_footsteps);
   I.kin.resize(I.model.n_spheres());
@@ -201,6 +204,13 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
                                                        right_target.translation()).norm()) +
                                        " m away)");
   I.held_other = I.kin.swing_sole_in_support;
+  // A stance whose legs are already closer than d_s breaks the invariant before the first cycle
+  // (and the dampers of Eq. 3 would demand a separation the fixed feet cannot give).
+  const double d0 = min_pair_distance(I.model, I.kin);
+  if (settings_.collision_avoidance && d0 < settings_.safety_distance)
+    throw InvalidArgument("start", "the legs are " + std::to_string(d0) +
+                                       " m apart in the start stance, closer than safety_distance (" +
+                                       std::to_string(settings_.safety_distance) + " m)");
 
   // COG generator: starts at rest at the COG of the settled posture; the waist follows it with
   // the constant offset of this posture (Section II).
@@ -227,6 +237,7 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   out_.zmp_ref = I.cog->state().zmp_ref;
   out_.zmp_plan = I.cog->state().zmp_plan;
   out_.waist_reference = I.cog->waist().position;
+  out_.waist_yaw_reference = I.cog->waist().yaw;
   out_.swing_reference = out_.sole[index(Side::Right)].translation();
   out_.qp_status = QpStatus::Ok;
   out_.min_distance = min_pair_distance(I.model, I.kin);
@@ -318,6 +329,11 @@ const CycleOutput& PatternGenerator::step() {
 
   // ---- support switch and swing start (Sec. IV): the first cycle of a single support
   if (mid.single() && I.swinging != mid.step) {
+    if (I.swinging >= 0) {  // cannot happen with whole-period phases; never walk on past a missed landing
+      I.failed = true;
+      failure_ = "step " + std::to_string(I.swinging) + " never touched down (its single support ended between cycles)";
+      return out_;
+    }
     const Footstep& st = I.plan[mid.step];
     switch_support(other(st.side));
     refresh_overlap(mid.step);
@@ -338,8 +354,17 @@ const CycleOutput& PatternGenerator::step() {
   const bool single = mid.single();
   TaskReference swing_ref;
   if (single) {
+    // The QP asks x' = v + K (x_ref - x) of the sole. Given the reference at the end of the
+    // cycle with its velocity there, the sole would run ahead of it by about v dt (K dt = 1/2:
+    // half the advance counted twice) and, descending, touch the ground a few cycles early and
+    // sink below it. Asked instead to follow the reference's own displacement over the cycle
+    // from where the reference is now, x' = (x_ref(t + dt) - x_ref(t)) / dt + K (x_ref(t) - x),
+    // the sole tracks the sampled reference exactly, its error halving every cycle
+    // (docs/pipeline.md), so it never goes lower than the reference, which stays >= 0.
+    const SwingReference before = I.swing.reference();
     const SwingReference& s = I.swing.update();
-    swing_ref = in_support(I.support_world, s.position, s.yaw, s.velocity, s.yaw_rate);
+    swing_ref = in_support(I.support_world, before.position, before.yaw, (s.position - before.position) / I.dt,
+                           (s.yaw - before.yaw) / I.dt);
     out_.swing_reference = s.position;
   } else {
     swing_ref.pose = I.held_other;
@@ -409,6 +434,19 @@ const CycleOutput& PatternGenerator::step() {
     const double miss = std::hypot(landed_world.translation().x() - want.x, landed_world.translation().y() - want.y);
     footprints_[i].realized = want;
     footprints_[i].landed = true;
+    // Within the tolerance, the footprint is where the sole stands: a sole held back by the
+    // constraints at the very end (e below the reach dead band) lands up to about a millimetre
+    // short, and the plan, the ZMP reference and the next step's overlap check follow the sole.
+    const Pose2 landed2 = to_pose2(landed_world);
+    const bool off = miss > 1e-6 || std::abs(wrap_angle(landed2.yaw - want.yaw)) > 1e-6;
+    if (off && miss <= settings_.landing_tolerance && landed_world.translation().z() <= settings_.landing_tolerance) {
+      I.plan.set_landing(i, landed2);
+      footprints_[i].realized = landed2;
+      footprints_[i].by_reach = true;
+      refresh_overlap(i + 1);
+      I.cog->notify_plan_changed();
+      out_.footprints_changed = true;
+    }
     if (same_pose(footprints_[i].realized, footprints_[i].given))
       footprints_[i].by_overlap = footprints_[i].by_reach = false;
     I.held_other = I.kin.swing_sole_in_support;
@@ -424,7 +462,16 @@ const CycleOutput& PatternGenerator::step() {
   }
   // The row of a single support's first instant already belongs to its support foot.
   if (now.single() && !I.failed) switch_support(other(I.plan[now.step].side));
-  if (now.kind == PhaseInfo::Kind::FinalDouble && tn >= I.plan.end_time() - 1e-9) I.done = true;
+  if (now.kind == PhaseInfo::Kind::FinalDouble && tn >= I.plan.end_time() - 1e-9) {
+    I.done = true;
+    // Every phase boundary is a cycle (footstep_plan.hpp), so every step has touched down here;
+    // should one not have, the walk must not end as if it had.
+    if (!I.failed && I.landed != static_cast<int>(I.plan.size())) {
+      I.failed = true;
+      failure_ = "only " + std::to_string(I.landed) + " of " + std::to_string(I.plan.size()) +
+                 " footsteps touched down before the end of the walk";
+    }
+  }
 
   out_.t = tn;
   out_.phase = now;
@@ -440,6 +487,9 @@ const CycleOutput& PatternGenerator::step() {
   out_.zmp_plan = I.cog->state().zmp_plan;
   out_.waist_reference = waist_target;
   out_.relaxation = r.e;
+  out_.waist_yaw_reference = w.yaw;
+  out_.waist_yaw_relaxation = r.e_yaw;
+  out_.qp_fallback_stage = r.fallback_stage;
   out_.qp_status = r.status;
   out_.min_distance = min_pair_distance(I.model, I.kin);
   const auto t6 = Clock::now();

@@ -3,6 +3,15 @@
 // Timeline (shared/spec/scenario-format.md): `initial_double_support`, then for every footstep
 // its single support (the foot of `side` swings) followed by its double support, then
 // `final_double_support`. Footstep i lands at the end of its single support.
+//
+// With a control period dt > 0 every duration is rounded to a whole number of periods when it
+// is read, n = max(1, round(d / dt)), and used as n dt: every phase boundary is then a multiple
+// of dt, exactly the time k dt of a control cycle (computed as k * dt, like the generator's
+// clock), so the COG generator, the swing generator and the touch-down all see the same times.
+// The minimum is one period (a phase must hold at least one cycle for its start and end to be
+// distinct cycles); a single support of one period is valid timing but no swing leg follows it,
+// which the generator reports as a failed landing. requested vs used: timing(i). dt = 0: the
+// durations are used as given (standalone use of the COG generator on continuous time).
 #pragma once
 
 #include <vector>
@@ -17,6 +26,20 @@ struct Footstep {
   double single_support = 0.7;  ///< [s]
   double double_support = 0.1;  ///< [s] after the landing
   double step_height = 0.07;    ///< [m]
+};
+
+/// A duration as requested and as used (rounded to whole control periods).
+struct RoundedDuration {
+  double requested = 0.0;  ///< [s]
+  double used = 0.0;       ///< [s] periods * dt (= requested when the plan does not round)
+  long periods = 0;        ///< whole control periods (0 when the plan does not round)
+  bool rounded() const { return used != requested; }
+};
+
+/// The timing of one footstep, requested vs used.
+struct StepTiming {
+  RoundedDuration single_support;
+  RoundedDuration double_support;
 };
 
 /// Where a time instant falls in the timeline.
@@ -35,13 +58,20 @@ struct PhaseInfo {
 class FootstepPlan {
  public:
   FootstepPlan() = default;
+  /// control_period > 0: durations are rounded to whole periods (see above); 0: used as given.
   FootstepPlan(const Pose2& start_left, const Pose2& start_right, double initial_double_support,
-               double final_double_support);
+               double final_double_support, double control_period = 0.0);
 
-  /// Appends a footstep; throws InvalidArgument naming the field when invalid
-  /// (non-finite pose, non-positive durations, negative height).
+  /// Appends a footstep, its durations rounded; throws InvalidArgument naming the field when
+  /// invalid (non-finite pose, non-positive durations, negative height). operator[] returns the
+  /// footstep with the durations used.
   void push_back(const Footstep& step);
-  void reserve(std::size_t n) { steps_.reserve(n); starts_.reserve(n); }
+  void reserve(std::size_t n) {
+    steps_.reserve(n);
+    starts_.reserve(n);
+    landings_.reserve(n);
+    timing_.reserve(n);
+  }
 
   /// Replaces the requested landing pose of step i.
   void set_landing(std::size_t i, const Pose2& pose);
@@ -51,12 +81,17 @@ class FootstepPlan {
   const Footstep& operator[](std::size_t i) const { return steps_[i]; }
   const Pose2& start(Side s) const { return start_[index(s)]; }
 
-  double initial_double_support() const { return initial_ds_; }
-  double final_double_support() const { return final_ds_; }
+  double control_period() const { return dt_; }
+  double initial_double_support() const { return initial_.used; }
+  double final_double_support() const { return final_.used; }
+  /// Requested vs used durations (the rounding to whole control periods).
+  const StepTiming& timing(std::size_t i) const { return timing_[i]; }
+  const RoundedDuration& initial_timing() const { return initial_; }
+  const RoundedDuration& final_timing() const { return final_; }
   /// Start of step i's single support [s].
   double step_start(std::size_t i) const { return starts_[i]; }
   /// Landing time of step i (end of its single support) [s].
-  double landing_time(std::size_t i) const { return starts_[i] + steps_[i].single_support; }
+  double landing_time(std::size_t i) const { return landings_[i]; }
   /// End of the whole walk [s].
   double end_time() const;
 
@@ -67,11 +102,18 @@ class FootstepPlan {
   Pose2 foot_before_step(std::size_t i, Side s) const;
 
  private:
+  RoundedDuration round(double requested) const;
+  double at_period(long k, double fallback) const { return dt_ > 0.0 ? static_cast<double>(k) * dt_ : fallback; }
+
   Pose2 start_[2];
-  double initial_ds_ = 1.0;
-  double final_ds_ = 1.0;
+  double dt_ = 0.0;
+  RoundedDuration initial_{1.0, 1.0, 0};
+  RoundedDuration final_{1.0, 1.0, 0};
   std::vector<Footstep> steps_;
-  std::vector<double> starts_;
+  std::vector<double> starts_;    // [s]
+  std::vector<double> landings_;  // [s]
+  std::vector<StepTiming> timing_;
+  long end_period_ = 0;           // periods up to the start of the next footstep (rounding plans)
 };
 
 }  // namespace legmotion

@@ -44,6 +44,12 @@ struct GeneratorSettings {
   /// multi-body ZMP error that the swing leg's mass causes (docs/pipeline.md).
   double com_feedback = 0.5;
   double swing_offset_ratio = 0.2;
+  /// Waist-yaw relaxation (Sec. VII, LegQpSettings): when both feet are fixed the 12 task rows
+  /// leave no freedom, and a turn that puts the hip yaws at their limits has no solution; relaxing
+  /// the waist's rotation about the vertical lets the waist lag its yaw reference there, and
+  /// return to it once free (docs/solver.md).
+  WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::Off;
+  double waist_yaw_weight = 1e5;
   double freeze_window_ratio = 0.25;
   /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum
   /// of Eq. (7) trades a small e against joint speed even when the landing is reachable, and
@@ -86,7 +92,11 @@ struct StageTimes {
 struct CycleOutput {
   double t = 0.0;                 ///< time of this sample [s]
   PhaseInfo phase;
-  Side support = Side::Left;      ///< support foot in single support (frame of the QP otherwise)
+  /// In single support (phase.single()): the foot that stays down at time t, the other side of
+  /// the swinging footstep, from the first row of the single support (whose time is its start)
+  /// to the last before touch-down. In double support: the sole that is the QP's frame (the
+  /// support of the single support before; the left sole before the first step); both stand.
+  Side support = Side::Left;
   bool double_support = true;
   Eigen::Matrix<double, 12, 1> q = Eigen::Matrix<double, 12, 1>::Zero();
   Eigen::Matrix<double, 12, 1> qdot = Eigen::Matrix<double, 12, 1>::Zero();
@@ -98,6 +108,9 @@ struct CycleOutput {
   Eigen::Vector3d waist_reference = Eigen::Vector3d::Zero();  ///< the waist target the QP tracked (world)
   Eigen::Vector3d swing_reference = Eigen::Vector3d::Zero();  ///< world, swing sole origin
   Eigen::Vector3d relaxation = Eigen::Vector3d::Zero();       ///< e of Eq. (9)/(12)
+  double waist_yaw_reference = 0.0;  ///< the waist yaw the QP tracked (world, continuous) [rad]
+  double waist_yaw_relaxation = 0.0; ///< e_psi, the waist-yaw relaxation [rad/s] (0 when hard)
+  int qp_fallback_stage = 0;         ///< LegQpResult::fallback_stage
   double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]
   QpStatus qp_status = QpStatus::Ok;
   bool footprints_changed = false;
@@ -106,6 +119,9 @@ struct CycleOutput {
 
 class PatternGenerator {
  public:
+  /// Durations (these and every footstep's) are rounded to whole control periods
+  /// (footstep_plan.hpp; requested vs used: plan().timing(i)). Throws InvalidArgument("start", ...)
+  /// when the robot cannot stand on the stance or its legs are closer than safety_distance there.
   PatternGenerator(const RobotConfig& robot, const GeneratorSettings& settings,
                    const Pose2& start_left, const Pose2& start_right,
                    double initial_double_support = 1.0, double final_double_support = 1.0,
@@ -128,7 +144,8 @@ class PatternGenerator {
   bool finished() const;
   double time() const;
   /// Non-empty when the walk could not continue (for example a swing sole stopped short of its
-  /// landing); step() then holds the last posture.
+  /// landing); step() then holds the last posture. finished() with steps_completed() below the
+  /// number of footsteps always comes with a non-empty failure().
   const std::string& failure() const { return failure_; }
   int steps_completed() const;
   const std::vector<RealizedFootstep>& footprints() const { return footprints_; }

@@ -26,10 +26,29 @@ void expose_footstep_plan(nb::module_& m) {
       .def_ro("t_start", &PhaseInfo::t_start)
       .def_ro("t_end", &PhaseInfo::t_end);
 
+  nb::class_<RoundedDuration>(m, "RoundedDuration", "A duration as requested and as used (whole control periods).")
+      .def_ro("requested", &RoundedDuration::requested)
+      .def_ro("used", &RoundedDuration::used)
+      .def_ro("periods", &RoundedDuration::periods)
+      .def_prop_ro("rounded", &RoundedDuration::rounded);
+
+  nb::class_<StepTiming>(m, "StepTiming")
+      .def_ro("single_support", &StepTiming::single_support)
+      .def_ro("double_support", &StepTiming::double_support);
+
   nb::class_<FootstepPlan>(m, "FootstepPlan")
-      .def(nb::init<const Pose2&, const Pose2&, double, double>(), nb::arg("start_left"),
+      .def(nb::init<const Pose2&, const Pose2&, double, double, double>(), nb::arg("start_left"),
            nb::arg("start_right"), nb::arg("initial_double_support") = 1.0,
-           nb::arg("final_double_support") = 1.0)
+           nb::arg("final_double_support") = 1.0, nb::arg("control_period") = 0.0)
+      .def("control_period", &FootstepPlan::control_period)
+      .def("timing", [](const FootstepPlan& p, std::size_t i) {
+        if (i >= p.size()) throw nb::index_error();
+        return p.timing(i);
+      })
+      .def("initial_timing", &FootstepPlan::initial_timing)
+      .def("final_timing", &FootstepPlan::final_timing)
+      .def("initial_double_support", &FootstepPlan::initial_double_support)
+      .def("final_double_support", &FootstepPlan::final_double_support)
       .def("push_back", &FootstepPlan::push_back)
       .def("set_landing", &FootstepPlan::set_landing)
       .def("__len__", &FootstepPlan::size)

@@ -101,6 +101,12 @@ void expose_leg_qp(nb::module_& m) {
       .def_prop_ro("settings", &StiffnessSchedule::settings);
 
   // ---- the QP, Eq. (7)-(9), (12)
+  nb::enum_<WaistYawRelaxation>(m, "WaistYawRelaxation")
+      .value("Off", WaistYawRelaxation::Off)
+      .value("DoubleSupport", WaistYawRelaxation::DoubleSupport)
+      .value("Always", WaistYawRelaxation::Always)
+      .value("WhenInfeasible", WaistYawRelaxation::WhenInfeasible);
+
   nb::class_<LegQpSettings>(m, "LegQpSettings")
       .def(nb::init<>())
       .def_rw("control_period", &LegQpSettings::control_period)
@@ -119,6 +125,8 @@ void expose_leg_qp(nb::module_& m) {
       .def_rw("stiffness_hold_fraction", &LegQpSettings::stiffness_hold_fraction)
       .def_rw("stiffness_ramp_fraction", &LegQpSettings::stiffness_ramp_fraction)
       .def_rw("waist_height_weight", &LegQpSettings::waist_height_weight)
+      .def_rw("waist_yaw_relaxation", &LegQpSettings::waist_yaw_relaxation)
+      .def_rw("waist_yaw_weight", &LegQpSettings::waist_yaw_weight)
       .def_rw("fallback_task_weight", &LegQpSettings::fallback_task_weight)
       .def_rw("feasibility_tolerance", &LegQpSettings::feasibility_tolerance)
       .def_rw("max_iterations", &LegQpSettings::max_iterations)
@@ -163,6 +171,9 @@ void expose_leg_qp(nb::module_& m) {
       .def_prop_ro("status_name", [](const LegQpResult& r) { return to_string(r.status); })
       .def_ro("solver_status", &LegQpResult::solver_status)
       .def_ro("fallback_solver_status", &LegQpResult::fallback_solver_status)
+      .def_ro("fallback_stage", &LegQpResult::fallback_stage)
+      .def_ro("e_yaw", &LegQpResult::e_yaw)
+      .def_ro("yaw_relaxed", &LegQpResult::yaw_relaxed)
       .def_ro("equality_residual", &LegQpResult::equality_residual)
       .def_ro("inequality_violation", &LegQpResult::inequality_violation)
       .def_ro("active_set_size", &LegQpResult::active_set_size)
@@ -206,6 +217,7 @@ void expose_leg_qp(nb::module_& m) {
       .def_prop_ro("d", [](const LegQp& q) { return copy(q.d()); })
       .def_prop_ro("fallback_H", [](const LegQp& q) { return copy(q.fallback_H()); })
       .def_prop_ro("fallback_g", [](const LegQp& q) { return copy(q.fallback_g()); })
+      .def_prop_ro("fallback_sole_target", [](const LegQp& q) { return copy(q.fallback_sole_target()); })
       .def_prop_ro("solution", [](const LegQp& q) { return copy(q.solution()); })
       .def_prop_ro("equality_multipliers", [](const LegQp& q) { return copy(q.equality_multipliers()); })
       .def_prop_ro("inequality_multipliers", [](const LegQp& q) { return copy(q.inequality_multipliers()); })

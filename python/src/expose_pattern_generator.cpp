@@ -27,6 +27,8 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("reach_speed_limit", &GeneratorSettings::reach_speed_limit)
       .def_rw("swing_offset_ratio", &GeneratorSettings::swing_offset_ratio)
       .def_rw("com_feedback", &GeneratorSettings::com_feedback)
+      .def_rw("waist_yaw_relaxation", &GeneratorSettings::waist_yaw_relaxation)
+      .def_rw("waist_yaw_weight", &GeneratorSettings::waist_yaw_weight)
 
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
       .def("validate", &GeneratorSettings::validate);
@@ -69,6 +71,9 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("waist_reference", &CycleOutput::waist_reference)
       .def_ro("swing_reference", &CycleOutput::swing_reference)
       .def_ro("relaxation", &CycleOutput::relaxation)
+      .def_ro("waist_yaw_reference", &CycleOutput::waist_yaw_reference)
+      .def_ro("waist_yaw_relaxation", &CycleOutput::waist_yaw_relaxation)
+      .def_ro("qp_fallback_stage", &CycleOutput::qp_fallback_stage)
       .def_ro("min_distance", &CycleOutput::min_distance)
       .def_prop_ro("qp_status", [](const CycleOutput& o) { return std::string(to_string(o.qp_status)); })
       .def_ro("footprints_changed", &CycleOutput::footprints_changed)

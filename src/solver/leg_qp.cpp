@@ -19,7 +19,8 @@ using eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL;
 
 constexpr int kJointRows = 2 * kLegDofs;
 constexpr int kEqualities = 12;  // waist and swing sole, 6 + 6
-constexpr int kMaxRelaxed = 3;   // e_x, e_y, e_z
+constexpr int kSoleRows = 6;     // rows 6..11: the other sole (held in double support, swinging in single)
+constexpr int kMaxRelaxed = 4;   // e_x, e_y, e_z, e_psi
 constexpr double kMinTaskPivotRatio = 1e-8;  // below: the elimination hands over to the full problem
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -58,6 +59,16 @@ bool finite(const Eigen::Isometry3d& T) { return finite(T.matrix()); }
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+const char* to_string(WaistYawRelaxation mode) {
+  switch (mode) {
+    case WaistYawRelaxation::Off: return "off";
+    case WaistYawRelaxation::DoubleSupport: return "double_support";
+    case WaistYawRelaxation::Always: return "always";
+    case WaistYawRelaxation::WhenInfeasible: return "when_infeasible";
+  }
+  return "off";
+}
+
 const char* to_string(QpStatus status) {
   switch (status) {
     case QpStatus::Ok: return "ok";
@@ -83,6 +94,10 @@ void LegQpSettings::validate() const {
   stiffness_schedule().validate();
   if (!positive_finite(waist_height_weight)) throw InvalidArgument("waist_height_weight", "must be finite and > 0");
   if (!positive_finite(fallback_task_weight)) throw InvalidArgument("fallback_task_weight", "must be finite and > 0");
+  if (waist_yaw_relaxation != WaistYawRelaxation::Off && waist_yaw_relaxation != WaistYawRelaxation::DoubleSupport &&
+      waist_yaw_relaxation != WaistYawRelaxation::Always && waist_yaw_relaxation != WaistYawRelaxation::WhenInfeasible)
+    throw InvalidArgument("waist_yaw_relaxation", "unknown mode");
+  if (!positive_finite(waist_yaw_weight)) throw InvalidArgument("waist_yaw_weight", "must be finite and > 0");
   if (!positive_finite(feasibility_tolerance) || feasibility_tolerance >= 1.0)
     throw InvalidArgument("feasibility_tolerance", "must be in (0, 1)");
   if (max_iterations < 1) throw InvalidArgument("max_iterations", "must be >= 1");
@@ -152,6 +167,8 @@ struct LegQp::Impl {
   JointDamperParameters joint_params;
 
   int ne = 2, n = 14, neq = kEqualities, nin = 24, npairs = 0;
+  int col_ez = -1, col_epsi = -1;  // columns of e_z (Eq. 12) and e_psi (waist yaw), -1 without
+  bool yaw_relaxed = false;         // e_psi's column is active this cycle
 
   // Eq. (7) as assembled (inspection) and its identity-Hessian form for the solver.
   Eigen::MatrixXd H, A, C, Hy, CEy;
@@ -167,9 +184,10 @@ struct LegQp::Impl {
   VectorE v;
   Eigen::MatrixXd Hz, CIz, CEz_none;
   Eigen::VectorXd gz, ci0z, z, ce_z_none;
-  // Fallback 1.
-  Eigen::MatrixXd Hf, CIf, CE_none;
-  Eigen::VectorXd gf, gfy, ce_none, yf;
+  // Fallback 1: the waist rows as a cost, the sole rows kept as equalities.
+  Eigen::MatrixXd Hf, CIf, CEf;
+  Eigen::VectorXd gf, gfy, ce0f, yf;
+  Eigen::VectorXd fallback_b;  // b_f of the last fallback stage
   Eigen::LLT<Eigen::MatrixXd> llt;
   // Outputs and scratch.
   Eigen::VectorXd x, lambda, mu, r_eq, r_in;
@@ -193,7 +211,9 @@ struct LegQp::Impl {
                               "joint range must exceed 2 * joint_safety, else the dampers contradict");
     sphere_params = settings.sphere_damper();
     joint_params = settings.joint_damper();
-    ne = settings.soft_waist_height ? 3 : 2;
+    col_ez = settings.soft_waist_height ? kLegDofs + 2 : -1;
+    col_epsi = settings.waist_yaw_relaxation != WaistYawRelaxation::Off ? kLegDofs + (col_ez >= 0 ? 3 : 2) : -1;
+    ne = 2 + (col_ez >= 0 ? 1 : 0) + (col_epsi >= 0 ? 1 : 0);
     n = kLegDofs + ne;
     npairs = static_cast<int>(model.collision_pairs.size());
     nin = kJointRows + npairs;
@@ -215,8 +235,9 @@ struct LegQp::Impl {
     y.setZero(n);
     Hf.setIdentity(n, n);
     CIf.setZero(nin, n);
-    CE_none.setZero(0, n);
-    ce_none.setZero(0);
+    CEf.setZero(kSoleRows, n);
+    ce0f.setZero(kSoleRows);
+    fallback_b.setZero(kSoleRows);
     gf.setZero(n);
     gfy.setZero(n);
     yf.setZero(n);
@@ -248,12 +269,14 @@ struct LegQp::Impl {
     qp.setMaxIter(settings.max_iterations);
     qp_reduced.reset(nz, 0, nin);
     qp_reduced.setMaxIter(settings.max_iterations);
-    qp_fallback.reset(n, 0, nin);
+    qp_fallback.reset(n, kSoleRows, nin);
     qp_fallback.setMaxIter(settings.max_iterations);
     // One solve of each on a trivial problem, so nothing is left to set up lazily.
     qp.solve_quadprog(Hy, gy, CEy, ce0, C, ci0, y);
     qp_reduced.solve_quadprog(Hz, gz, CEz_none, ce_z_none, CIz, ci0z, z);
-    qp_fallback.solve_quadprog(Hy, gy, CE_none, ce_none, CIf, ci0, yf);
+    CEf.rightCols(kSoleRows).setIdentity();
+    qp_fallback.solve_quadprog(Hy, gy, CEf, ce0f, CIf, ci0, yf);
+    CEf.setZero();
     y.setZero();
     yf.setZero();
   }
@@ -279,7 +302,11 @@ struct LegQp::Impl {
       A(6, kLegDofs) = 1.0;      // swing sole x  <- e_x
       A(7, kLegDofs + 1) = 1.0;  // swing sole y  <- e_y
     }
-    if (ne == 3) A(2, kLegDofs + 2) = 1.0;  // waist z <- e_z, Eq. (12)
+    if (col_ez >= 0) A(2, col_ez) = 1.0;  // waist z <- e_z, Eq. (12)
+    // Waist yaw <- e_psi (Sec. VII): row 5 is the waist's angular velocity about S's vertical.
+    const WaistYawRelaxation mode = settings.waist_yaw_relaxation;
+    yaw_relaxed = mode == WaistYawRelaxation::Always || (mode == WaistYawRelaxation::DoubleSupport && !in.swing_relaxed);
+    if (col_epsi >= 0) A(5, col_epsi) = yaw_relaxed ? 1.0 : 0.0;
     b.head<6>() = required_velocity(in.waist, k.waist_in_support, settings.task_gain);
     b.tail<6>() = required_velocity(in.swing_sole, k.swing_sole_in_support, settings.task_gain);
 
@@ -287,7 +314,8 @@ struct LegQp::Impl {
     result.stiffness = in.swing_relaxed ? schedule.weight(in.single_support_phase) : settings.stiffness_high;
     H(kLegDofs, kLegDofs) = result.stiffness;
     H(kLegDofs + 1, kLegDofs + 1) = result.stiffness;
-    if (ne == 3) H(kLegDofs + 2, kLegDofs + 2) = settings.waist_height_weight;
+    if (col_ez >= 0) H(col_ez, col_ez) = settings.waist_height_weight;
+    if (col_epsi >= 0) H(col_epsi, col_epsi) = settings.waist_yaw_weight;
 
     // Joint dampers, Eq. (4)-(6).
     if (settings.joint_limits) {
@@ -336,7 +364,8 @@ struct LegQp::Impl {
     return std::max(0.0, r_in.maxCoeff());
   }
 
-  void read_multipliers(const EiquadprogFast& solver) {
+  /// Equality k of `solver` is row k + eq_offset of A.
+  void read_multipliers(const EiquadprogFast& solver, int eq_offset = 0) {
     lambda_pending = false;
     lambda.setZero();
     mu.setZero();
@@ -346,7 +375,7 @@ struct LegQp::Impl {
     for (int i = 0; i < q; ++i) {
       const int idx = active[i];
       if (idx < 0)
-        lambda[-idx - 1] = u[i];
+        lambda[-idx - 1 + eq_offset] = u[i];
       else
         mu[idx] = u[i];
     }
@@ -436,6 +465,17 @@ struct LegQp::Impl {
     return true;
   }
 
+  /// WaistYawRelaxation::WhenInfeasible: Eq. (7) once more with e_psi's column active.
+  bool retry_with_yaw_relaxed() {
+    if (settings.waist_yaw_relaxation != WaistYawRelaxation::WhenInfeasible || yaw_relaxed) return false;
+    yaw_relaxed = true;
+    A(5, col_epsi) = 1.0;
+    if (solve_primary()) return true;
+    yaw_relaxed = false;  // the fallbacks solve the problem as first posed
+    A(5, col_epsi) = 0.0;
+    return false;
+  }
+
   void update_lambda() {
     if (!lambda_pending) return;
     yq = x.head<kLegDofs>();
@@ -444,30 +484,53 @@ struct LegQp::Impl {
     lambda_pending = false;
   }
 
-  /// Fallback 1: min 1/2 x'(H + w A'A)x - w b'A x s.t. C x >= d, in y = L^T x (H_f = L L^T).
+  /// Fallback 1 (RelaxedTasks): the waist rows become the cost (w/2)|A_w x - b_w|^2, the six
+  /// rows of the other sole stay equalities (the held sole in double support; the swing sole's
+  /// height and orientation in single support, its x, y with their relaxation e_x, e_y):
+  ///   min 1/2 x'(H + w A_w'A_w)x - w b_w'A_w x  s.t.  A_f x = b_f,  C x >= d,
+  /// solved in y = L'x (H_f = LL'). Stage 2, if that is infeasible: the same with b_f = 0 (the
+  /// sole keeps its current pose relative to the support, dropping only the K correction of its
+  /// pose error), feasible whenever qdot = 0 is. Neither stage ever trades the sole for the waist.
   bool solve_fallback() {
     const double w = settings.fallback_task_weight;
-    Hf.noalias() = A.transpose() * A;
+    const auto Aw = A.topRows<6>();
+    const auto Af = A.bottomRows<kSoleRows>();
+    Hf.noalias() = Aw.transpose() * Aw;
     Hf *= w;
     Hf.diagonal() += H.diagonal();
-    gf.noalias() = A.transpose() * b;
+    gf.noalias() = Aw.transpose() * b.head<6>();
     gf *= -w;
     llt.compute(Hf);
     if (llt.info() != Eigen::Success) return false;
     CIf = C;
     llt.matrixU().solveInPlace<Eigen::OnTheRight>(CIf);  // C L^{-T}
+    CEf = Af;
+    llt.matrixU().solveInPlace<Eigen::OnTheRight>(CEf);  // A_f L^{-T}
     gfy = gf;
     llt.matrixL().solveInPlace(gfy);  // L^{-1} g_f
     ci0 = -d;
-    const auto status = qp_fallback.solve_quadprog(Hy, gfy, CE_none, ce_none, CIf, ci0, yf);
-    result.fallback_solver_status = static_cast<int>(status);
-    result.iterations += qp_fallback.getIteratios();
-    x = yf;
-    llt.matrixU().solveInPlace(x);  // x = L^{-T} y
-    if (status != EIQUADPROG_FAST_OPTIMAL || !x.allFinite()) return false;
-    if (inequality_violation(x) > settings.feasibility_tolerance * in_scale) return false;
-    read_multipliers(qp_fallback);
-    return true;
+    const double tol = settings.feasibility_tolerance;
+    for (int stage = 1; stage <= 2; ++stage) {
+      if (stage == 1)
+        fallback_b = b.tail<kSoleRows>();
+      else
+        fallback_b.setZero();
+      ce0f = -fallback_b;
+      const auto status = qp_fallback.solve_quadprog(Hy, gfy, CEf, ce0f, CIf, ci0, yf);
+      result.fallback_solver_status = static_cast<int>(status);
+      result.iterations += qp_fallback.getIteratios();
+      x = yf;
+      llt.matrixU().solveInPlace(x);  // x = L^{-T} y
+      if (status != EIQUADPROG_FAST_OPTIMAL || !x.allFinite()) continue;
+      r_eq.tail<kSoleRows>().noalias() = Af * x;
+      r_eq.tail<kSoleRows>() += ce0f;
+      if (r_eq.tail<kSoleRows>().lpNorm<Eigen::Infinity>() > tol * (1.0 + ce0f.lpNorm<Eigen::Infinity>())) continue;
+      if (inequality_violation(x) > tol * in_scale) continue;
+      read_multipliers(qp_fallback, kEqualities - kSoleRows);
+      result.fallback_stage = stage;
+      return true;
+    }
+    return false;
   }
 
   void hold_still() {
@@ -482,12 +545,15 @@ struct LegQp::Impl {
   void finish(const LegQpInput& in) {
     result.qdot = x.head<kLegDofs>();
     result.e.setZero();
+    result.e_yaw = 0.0;
+    result.yaw_relaxed = yaw_relaxed && (result.status == QpStatus::Ok || result.status == QpStatus::RelaxedTasks);
     if (result.status == QpStatus::Ok || result.status == QpStatus::RelaxedTasks) {
       if (in.swing_relaxed) {
         result.e[0] = b[6] - A.block<1, kLegDofs>(6, 0).dot(result.qdot);
         result.e[1] = b[7] - A.block<1, kLegDofs>(7, 0).dot(result.qdot);
       }
-      if (ne == 3) result.e[2] = b[2] - A.block<1, kLegDofs>(2, 0).dot(result.qdot);
+      if (col_ez >= 0) result.e[2] = b[2] - A.block<1, kLegDofs>(2, 0).dot(result.qdot);
+      if (yaw_relaxed) result.e_yaw = b[5] - A.block<1, kLegDofs>(5, 0).dot(result.qdot);
     }
     if (result.status != QpStatus::Ok) {  // Ok: computed by acceptable() at this x
       result.equality_residual = equality_residual(x);
@@ -512,11 +578,14 @@ const LegQpResult& LegQp::solve(const LegQpInput& in) {
   r.fallback_solver_status = -1;
   r.iterations = 0;
   r.active_set_size = 0;
+  r.fallback_stage = 0;
   if (!m.input_ok(in)) {
     m.hold_still();
     r.status = QpStatus::InvalidInput;
     r.qdot.setZero();
     r.e.setZero();
+    r.e_yaw = 0.0;
+    r.yaw_relaxed = false;
     r.equality_residual = 0.0;
     r.inequality_violation = 0.0;
     r.min_distance = kInfinity;
@@ -525,6 +594,8 @@ const LegQpResult& LegQp::solve(const LegQpInput& in) {
   }
   m.assemble(in);
   if (m.solve_primary()) {
+    r.status = QpStatus::Ok;
+  } else if (m.retry_with_yaw_relaxed()) {
     r.status = QpStatus::Ok;
   } else if (m.solve_fallback()) {
     r.status = QpStatus::RelaxedTasks;
@@ -551,6 +622,7 @@ const Eigen::MatrixXd& LegQp::C() const { return impl_->C; }
 const Eigen::VectorXd& LegQp::d() const { return impl_->d; }
 const Eigen::MatrixXd& LegQp::fallback_H() const { return impl_->Hf; }
 const Eigen::VectorXd& LegQp::fallback_g() const { return impl_->gf; }
+const Eigen::VectorXd& LegQp::fallback_sole_target() const { return impl_->fallback_b; }
 const Eigen::VectorXd& LegQp::solution() const { return impl_->x; }
 const Eigen::VectorXd& LegQp::equality_multipliers() const {
   impl_->update_lambda();

@@ -235,19 +235,36 @@ def test_invalid_input_holds_still(robot):
 
 
 def test_out_of_reach_falls_back_under_the_constraints(robot):
+    """Fallback 1 relaxes the waist only: the rows of the other sole (held in double support)
+    stay equalities, with the sole's required velocity (stage 1) or, when that is infeasible,
+    zero velocity (stage 2). Each stage solved by quadprog gives the same x."""
     qp = legmotion.LegQp(robot)
     q = np.asarray(robot.config.half_sitting)
     k = robot.compute(q, legmotion.Side.Left)
-    far = k.swing_sole_in_support.copy()
-    far[:3, 3] += [1.0, 0.5, 0.3]
-    r = qp.solve(k, q, legmotion.TaskReference(k.waist_in_support), legmotion.TaskReference(far), False, 0.0)
-    assert r.status_name == "relaxed"
+    vmax = np.asarray(robot.velocity_limits())
+    # The waist out of reach: stage 1, the held sole as asked.
+    far_waist = k.waist_in_support.copy()
+    far_waist[:3, 3] += [1.0, 0.5, 0.3]
+    r = qp.solve(k, q, legmotion.TaskReference(far_waist), legmotion.TaskReference(k.swing_sole_in_support), False, 0.0)
+    assert r.status_name == "relaxed" and r.fallback_stage == 1
     assert r.solver_status != 0 and r.fallback_solver_status == 0
     assert np.all(qp.C @ qp.solution - qp.d >= -1e-9)
-    assert np.all(np.abs(r.qdot) <= np.asarray(robot.velocity_limits()) + 1e-9)
-    assert np.linalg.norm(qp.A @ qp.solution - qp.b) < np.linalg.norm(qp.b)
-    # The fallback problem is solved too: quadprog on min 1/2 x'H_f x + g_f'x s.t. C x >= d.
-    x = solve_quadprog(qp.fallback_H, qp.fallback_g, np.zeros((0, qp.n_variables())), np.zeros(0), qp.C, qp.d)
+    assert np.all(np.abs(r.qdot) <= vmax + 1e-9)
+    res = qp.A @ qp.solution - qp.b
+    np.testing.assert_allclose(qp.fallback_sole_target, qp.b[6:])
+    assert np.abs(res[6:]).max() < 1e-9 and np.linalg.norm(res[:6]) < np.linalg.norm(qp.b[:6])
+    x = solve_quadprog(qp.fallback_H, qp.fallback_g, qp.A[6:], qp.fallback_sole_target, qp.C, qp.d)
+    np.testing.assert_allclose(x, qp.solution, atol=AGREEMENT)
+    # The held sole's own target out of reach: stage 2 never trades it for the waist, it stays
+    # where it is.
+    far = k.swing_sole_in_support.copy()
+    far[:3, 3] += [1.0, 0.5, 0.3]
+    r = qp.solve(k, q, legmotion.TaskReference(far_waist), legmotion.TaskReference(far), False, 0.0)
+    assert r.status_name == "relaxed" and r.fallback_stage == 2
+    assert np.all(qp.fallback_sole_target == 0.0)
+    assert np.abs(qp.A[6:] @ qp.solution).max() < 1e-9
+    assert np.all(np.abs(r.qdot) <= vmax + 1e-9)
+    x = solve_quadprog(qp.fallback_H, qp.fallback_g, qp.A[6:], qp.fallback_sole_target, qp.C, qp.d)
     np.testing.assert_allclose(x, qp.solution, atol=AGREEMENT)
 
 

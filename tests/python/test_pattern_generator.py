@@ -32,6 +32,32 @@ def footstep(side, x, y, yaw, ss=0.7, ds=0.1, h=0.05):
 SEEDS = range(12)
 
 
+class SoleWatch:
+    """The sole invariants of check_run.py over the cycle outputs of a walk: how far a standing
+    sole moved from where it stood, the lowest sole corner, and the support field (in single
+    support the foot that stays down)."""
+
+    def __init__(self, cfg):
+        self.corners = np.array([[x, y, 0.0, 1.0] for x, y in cfg.sole_polygon])
+        self.anchor = [None, None]
+        self.slide, self.lowest, self.support_mismatches = 0.0, math.inf, 0
+
+    def see(self, gen, out):
+        single = out.phase.kind == lm.PhaseKind.Single
+        down = None
+        if single:
+            down = lm.Side.Left if gen.plan()[out.phase.step].side == lm.Side.Right else lm.Side.Right
+            self.support_mismatches += int(out.support != down)
+        for k, (side, M) in enumerate(((lm.Side.Left, out.left_sole), (lm.Side.Right, out.right_sole))):
+            self.lowest = min(self.lowest, float((M @ self.corners.T)[2].min()))
+            if single and side != down:
+                self.anchor[k] = None
+                continue
+            if self.anchor[k] is None:
+                self.anchor[k] = M.copy()
+            self.slide = max(self.slide, float(np.linalg.norm(M[:3, 3] - self.anchor[k][:3, 3])))
+
+
 def random_walk(cfg, model, seed):
     """One random walk; returns (completed, failure, dmin) after checking every cycle."""
     rng = np.random.default_rng(seed)
@@ -49,6 +75,7 @@ def random_walk(cfg, model, seed):
     vmax = model.velocity_limits()
     lo, hi = model.lower_limits(), model.upper_limits()
     dmin, prev_q = math.inf, gen.output().q.copy()
+    soles = SoleWatch(cfg)
     while not gen.finished():
         if changes and gen.time() >= changes[0]:
             changes.pop(0)
@@ -64,6 +91,12 @@ def random_walk(cfg, model, seed):
         assert np.all(np.abs(q - prev_q) <= vmax * 0.005 * (1 + 1e-9))
         prev_q = q.copy()
         dmin = min(dmin, out.min_distance)
+        soles.see(gen, out)
+    # Whatever the solver fell back to: standing soles stay put (check_run.py: 0.1 mm), no sole
+    # below the ground (1 mm; the solver keeps the sole rows hard in every path).
+    assert soles.slide < 1e-4, soles.slide
+    assert soles.lowest > -1e-4, soles.lowest
+    assert soles.support_mismatches == 0
     if not gen.failure():
         assert gen.steps_completed() == n
         for fp in gen.footprints():
@@ -140,3 +173,46 @@ def test_appended_footsteps_walk_on(robot):
             added += 1
         gen.step()
     assert gen.steps_completed() == 6 and not gen.failure()
+
+
+@pytest.mark.parametrize("period", [0.002, 0.006, 0.0075, 0.009, 0.01])
+def test_durations_are_rounded_to_whole_periods_and_reported(robot, period):
+    """Durations that are no multiple of the control period: the plan uses whole periods
+    (reported as requested vs used), every step touches down on its footprint, no sole slides."""
+    cfg, _, _ = robot
+    s = lm.GeneratorSettings()
+    s.control_period = period
+    gen = lm.PatternGenerator(cfg, s, lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0), 0.5013, 0.7004)
+    for i in range(3):
+        side = lm.Side.Right if i % 2 == 0 else lm.Side.Left
+        gen.add_footstep(footstep(side, 0.2 * (i + 1), -0.095 if side == lm.Side.Right else 0.095, 0.0,
+                                  ss=0.701, ds=0.1033))
+    plan = gen.plan()
+    tm = plan.timing(0)
+    assert tm.single_support.requested == 0.701
+    assert tm.single_support.periods == round(0.701 / period)
+    assert tm.single_support.used == tm.single_support.periods * period
+    assert plan[0].single_support == tm.single_support.used
+    assert plan.initial_timing().requested == 0.5013
+    assert plan.final_timing().used == plan.final_timing().periods * period
+    soles = SoleWatch(cfg)
+    landed = {}
+    while not gen.finished():
+        out = gen.step()
+        soles.see(gen, out)
+        if out.phase.kind == lm.PhaseKind.Double and out.phase.step not in landed:
+            landed[out.phase.step] = out.left_sole if plan[out.phase.step].side == lm.Side.Left else out.right_sole
+    assert not gen.failure() and gen.steps_completed() == 3
+    assert gen.time() == pytest.approx(plan.end_time())
+    for i, M in landed.items():
+        r = gen.footprints()[i].realized
+        assert math.hypot(M[0, 3] - r.x, M[1, 3] - r.y) < 1e-3 and abs(M[2, 3]) < 1e-5
+    assert soles.slide < 1e-4 and soles.lowest > -1e-4 and soles.support_mismatches == 0
+
+
+def test_start_stance_closer_than_the_safety_distance_is_refused(robot):
+    cfg, _, _ = robot
+    s = lm.GeneratorSettings()
+    s.safety_distance = 0.15
+    with pytest.raises(ValueError, match="start"):
+        lm.PatternGenerator(cfg, s, lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0))

@@ -2,13 +2,15 @@
 // swing-sole references, under self-collision and joint dampers, with the stiffness-varying
 // relaxation of the swing foot, Eq. (7)-(9) (and of the waist height, Eq. (12)).
 //
-// Variables x = q~ = [qdot; e], qdot in R^12, e = [e_x, e_y] (Eq. 9) or [e_x, e_y, e_z] (Eq. 12).
+// Variables x = q~ = [qdot; e], qdot in R^12, e = [e_x, e_y] (Eq. 9), + e_z (Eq. 12), + e_psi
+// (waist yaw, Sec. VII; WaistYawRelaxation), in this order.
 //   min  1/2 x^T H x + g^T x,     H = W = diag(I_12, W_e),  g = 0                   Eq. (7)-(8)
 //   s.t. A x = b:   [J_waist S_waist; J_foot S_foot] x = [x'_waist; x'_foot]        (12 rows)
 //        C x >= d:  qdot_j >= qdot_min_j,  -qdot_j >= -qdot_max_j                   Eq. (4)-(6) (24 rows)
 //                   n_k^T (J_1k - J_2k) qdot >= -xi (d_k - d_s) / (d_i - d_s)      Eq. (3) (1 row per pair)
 // (1/2 x^T W x has the minimiser of Eq. (7)'s x^T W x.) S_foot picks the swing-sole x and y rows,
-// S_waist the waist z row (Eq. 12); all in the support-sole frame. Required velocities are the
+// S_waist the waist z row (Eq. 12) and the waist yaw row (e_psi, weight waist_yaw_weight, when
+// relaxed); all in the support-sole frame. Required velocities are the
 // feed-forward plus a proportional correction of the pose error, so tracking errors do not drift:
 //   x' = v_ref + K [p_ref - p; log(R_ref R^T)]
 // (log of the rotation as a rotation vector in the support frame, like the Jacobians' angular
@@ -27,9 +29,15 @@
 // a nearly singular J (stretched knee) is handed to EiquadprogFast with the 12 equalities.
 // Whatever the solver reports, the solution is checked (finite, equality residual, inequality
 // violation). Fallback chain, within the same cycle:
-//   1. RelaxedTasks: the 12 task equalities become the objective term (w/2) |A x - b|^2
-//      (w = fallback_task_weight) under the same inequalities; feasible whenever qdot = 0 is;
+//   1. RelaxedTasks: the 6 waist rows become the objective term (w/2) |A_w x - b_w|^2
+//      (w = fallback_task_weight); the 6 rows of the other sole stay equalities (the held sole
+//      in double support, the swing sole's height and orientation in single support; only its
+//      x, y relax, through e_x, e_y, as in Eq. 9), under the same inequalities. Stage 1 keeps the
+//      sole's required velocity b_f; stage 2 (if stage 1 is infeasible) asks b_f = 0, the sole
+//      keeping its current pose, which is feasible whenever qdot = 0 is;
 //   2. HoldStill: qdot = 0, e = 0.
+// So in every path the standing sole stays put and the swing sole keeps its height above the
+// ground: no fallback trades a contact for the waist.
 // Inputs with NaN/Inf give InvalidInput and hold still. solve() never allocates.
 #pragma once
 
@@ -45,6 +53,17 @@
 #include "legmotion/solver/velocity_damper.hpp"
 
 namespace legmotion {
+
+/// When the waist's rotation about the vertical gets its relaxation e_psi (the paper's Sec. VII:
+/// with both feet fixed the solution space can be empty; relax the waist yaw). docs/solver.md.
+enum class WaistYawRelaxation {
+  Off,             ///< the waist yaw row is hard (the paper's Eq. 7-9)
+  DoubleSupport,   ///< relaxed in double support (swing_relaxed = false)
+  Always,          ///< relaxed in every cycle
+  WhenInfeasible,  ///< hard; relaxed only when the hard problem has no solution (a second solve)
+};
+/// "off", "double_support", "always", "when_infeasible".
+const char* to_string(WaistYawRelaxation mode);
 
 struct LegQpSettings {
   double control_period = 0.005;   ///< dt [s]
@@ -63,6 +82,10 @@ struct LegQpSettings {
   double stiffness_hold_fraction = 0.1;   ///< StiffnessScheduleSettings::hold_fraction
   double stiffness_ramp_fraction = 0.25;  ///< StiffnessScheduleSettings::ramp_fraction
   double waist_height_weight = 1.0;    ///< W_e of e_z (paper, Eq. 12)
+  /// Waist-yaw relaxation e_psi (an extra variable whenever not Off: the QP's size is fixed per
+  /// setting) and its weight.
+  WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::Off;
+  double waist_yaw_weight = 1e5;
   double fallback_task_weight = 1e4;   ///< w of fallback 1: damped least squares with damping 1/w
   double feasibility_tolerance = 1e-6; ///< accepted residual, relative to 1 + the row's |rhs|
   /// Eliminate the 12 equalities through an LU of [J_waist; J_foot] before EiquadprogFast (same
@@ -127,6 +150,11 @@ struct LegQpResult {
   double min_distance = 0.0;  ///< min over pairs of d [m] at the input (+inf without pairs or on invalid input)
   int iterations = 0;         ///< active-set iterations, all solves of the cycle
   double stiffness = 0.0;     ///< W_e of e_x, e_y used this cycle
+  /// RelaxedTasks: 1 the sole rows tracked b_f, 2 they were held at zero velocity; 0 otherwise.
+  int fallback_stage = 0;
+  /// e_psi = x'_yaw - J_yaw qdot on the waist-yaw row when it was relaxed [rad/s], else 0.
+  double e_yaw = 0.0;
+  bool yaw_relaxed = false;  ///< the waist-yaw row was relaxed in the returned solution
 };
 
 class LegQp {
@@ -144,7 +172,7 @@ class LegQp {
   const LegQpResult& result() const;
 
   int n_variables() const;       ///< 12 + n_relaxed()
-  int n_relaxed() const;         ///< 2, or 3 with soft_waist_height
+  int n_relaxed() const;         ///< 2, + 1 with soft_waist_height, + 1 with waist_yaw_relaxation
   int n_equalities() const;      ///< 12
   int n_inequalities() const;    ///< n_joint_rows() + n_collision_rows()
   int n_joint_rows() const;      ///< 24
@@ -158,14 +186,16 @@ class LegQp {
   const Eigen::VectorXd& b() const;
   const Eigen::MatrixXd& C() const;
   const Eigen::VectorXd& d() const;
-  /// Fallback 1 of the last cycle that needed it: min 1/2 x'H_f x + g_f'x s.t. C x >= d,
-  /// H_f = H + w A'A, g_f = -w A'b.
+  /// Fallback 1 of the last cycle that needed it: min 1/2 x'H_f x + g_f'x s.t. A_f x = b_f,
+  /// C x >= d, with H_f = H + w A_w'A_w, g_f = -w A_w'b_w (A_w, b_w: rows 0..5 of A, b, the
+  /// waist; A_f: rows 6..11, the other sole), b_f = b's rows 6..11 (stage 1) or 0 (stage 2).
   const Eigen::MatrixXd& fallback_H() const;
   const Eigen::VectorXd& fallback_g() const;
+  const Eigen::VectorXd& fallback_sole_target() const;
   /// x = [qdot; e] returned by the last solve (zero when held still).
   const Eigen::VectorXd& solution() const;
-  /// Multipliers of the accepted solve: H x + g - A'lambda - C'mu = 0, mu >= 0 (lambda = 0 in
-  /// fallback 1, both 0 when held still).
+  /// Multipliers of the accepted solve: H x + g - A'lambda - C'mu = 0, mu >= 0 (fallback 1:
+  /// H_f x + g_f - A'lambda - C'mu = 0 with lambda's waist rows 0; both 0 when held still).
   const Eigen::VectorXd& equality_multipliers() const;
   const Eigen::VectorXd& inequality_multipliers() const;
   /// Joint dampers of the last cycle, Eq. (5)-(6) (+-kInactiveBound when joint_limits is off).

@@ -388,37 +388,81 @@ TEST(LegQp, ContradictoryCollisionRowsHoldStill) {
   EXPECT_GT(qp.d()[25], 0.0);
 }
 
-// A target far out of reach in double support: the 12 equalities cannot hold within the velocity
-// limits; fallback 1 moves towards it under every inequality.
-TEST(LegQp, TargetOutOfReachFallsBackToWeightedTasks) {
+/// KKT of fallback 1 at the returned x: H_f x + g_f - A_f' lambda_f - C' mu = 0, mu >= 0,
+/// complementarity, A_f x = b_f (the sole rows hard), C x >= d; the waist rows carry no
+/// multiplier.
+void expect_fallback_kkt(const LegQp& qp, const LegQpResult& r) {
+  const Eigen::VectorXd& x = qp.solution();
+  const Eigen::VectorXd& lam = qp.equality_multipliers();
+  const Eigen::VectorXd& mu = qp.inequality_multipliers();
+  const Eigen::VectorXd grad = qp.fallback_H() * x + qp.fallback_g();
+  const Eigen::VectorXd stat = grad - qp.A().transpose() * lam - qp.C().transpose() * mu;
+  EXPECT_LT(stat.lpNorm<Eigen::Infinity>(), 1e-8 * (1 + grad.lpNorm<Eigen::Infinity>()));
+  EXPECT_TRUE(lam.head<6>().isZero(0.0));
+  EXPECT_GE(mu.minCoeff(), -1e-12);
+  const Eigen::VectorXd slack = qp.C() * x - qp.d();
+  EXPECT_GE(slack.minCoeff(), -1e-9);
+  for (int i = 0; i < slack.size(); ++i)
+    if (mu[i] > 1e-8) EXPECT_LT(std::abs(slack[i]), 1e-8 * (1 + std::abs(qp.d()[i])));
+  const Eigen::VectorXd sole = qp.A().bottomRows<6>() * x - qp.fallback_sole_target();
+  EXPECT_LT(sole.lpNorm<Eigen::Infinity>(), 1e-9 * (1 + qp.fallback_sole_target().lpNorm<Eigen::Infinity>()));
+  EXPECT_TRUE(r.status == QpStatus::RelaxedTasks && (r.fallback_stage == 1 || r.fallback_stage == 2));
+}
+
+// A waist target far out of reach in double support: the 12 equalities cannot hold within the
+// velocity limits. Fallback 1 moves the waist towards it under every inequality while the held
+// sole keeps exactly the required velocity of its pose correction (the sole rows stay hard).
+TEST(LegQp, WaistOutOfReachRelaxesTheWaistOnly) {
   std::mt19937 rng(15);
   Synthetic syn;
   LegQp qp(syn.model, settings_with(false));
   int relaxed = 0;
   for (int t = 0; t < 50; ++t) {
-    syn.randomize(rng, false);
+    syn.randomize(rng, t % 2 == 0);
     syn.in.q.setZero();
-    syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, -3.0, 1.0);
+    syn.in.waist.pose.translation() += Eigen::Vector3d(5.0, -3.0, 1.0);
     const LegQpResult& r = qp.solve(syn.in);
     ASSERT_TRUE(r.qdot.allFinite());
     ASSERT_NE(r.status, QpStatus::Ok);
     ASSERT_NE(r.status, QpStatus::InvalidInput);
     if (r.status != QpStatus::RelaxedTasks) continue;
     ++relaxed;
+    EXPECT_EQ(r.fallback_stage, 1);
     EXPECT_LE(r.inequality_violation, 1e-9);
     EXPECT_LE(r.qdot.cwiseAbs().maxCoeff(), 5.0 + 1e-9);
-    // Better than holding still: the task residual decreased.
-    Eigen::VectorXd zero = Eigen::VectorXd::Zero(qp.n_variables());
-    EXPECT_LT((qp.A() * qp.solution() - qp.b()).norm(), (qp.A() * zero - qp.b()).norm());
-    // Optimal for the fallback problem: KKT of min 1/2 x'H_f x + g_f'x s.t. C x >= d.
-    const Eigen::VectorXd& x = qp.solution();
-    const Eigen::VectorXd grad = qp.fallback_H() * x + qp.fallback_g();
-    const Eigen::VectorXd stat = grad - qp.C().transpose() * qp.inequality_multipliers();
-    EXPECT_LT(stat.lpNorm<Eigen::Infinity>(), 1e-8 * (1 + grad.lpNorm<Eigen::Infinity>()));
-    EXPECT_GE(qp.inequality_multipliers().minCoeff(), -1e-12);
-    EXPECT_TRUE(qp.equality_multipliers().isZero(0.0));
+    // The sole rows as asked (b_f); only the waist rows have a residual, smaller than holding still.
+    EXPECT_TRUE((qp.fallback_sole_target() - qp.b().tail<6>()).isZero(0.0));
+    const Eigen::VectorXd res = qp.A() * qp.solution() - qp.b();
+    EXPECT_LT(res.tail<6>().lpNorm<Eigen::Infinity>(), 1e-9 * (1 + qp.b().tail<6>().lpNorm<Eigen::Infinity>()));
+    EXPECT_LT(res.head<6>().norm(), qp.b().head<6>().norm());
+    expect_fallback_kkt(qp, r);
   }
   EXPECT_GT(relaxed, 40);
+}
+
+// A sole target far out of reach (the sole rows themselves infeasible): the fallback never
+// trades the sole for the waist. Stage 1 (b_f) is infeasible, stage 2 holds the sole at its
+// current pose (A_f x = 0), which is feasible whenever qdot = 0 is.
+TEST(LegQp, SoleOutOfReachHoldsTheSoleWhereItIs) {
+  std::mt19937 rng(15);
+  Synthetic syn;
+  LegQp qp(syn.model, settings_with(false));
+  int stage2 = 0;
+  for (int t = 0; t < 50; ++t) {
+    syn.randomize(rng, t % 2 == 0);
+    syn.in.q.setZero();
+    syn.in.swing_sole.pose.translation() += Eigen::Vector3d(0.0, 0.0, 5.0);
+    const LegQpResult& r = qp.solve(syn.in);
+    ASSERT_TRUE(r.qdot.allFinite());
+    ASSERT_EQ(r.status, QpStatus::RelaxedTasks);  // qdot = 0 is feasible at q = 0
+    ASSERT_EQ(r.fallback_stage, 2);
+    ++stage2;
+    EXPECT_TRUE(qp.fallback_sole_target().isZero(0.0));
+    const Eigen::VectorXd sole_velocity = qp.A().bottomRows<6>() * qp.solution();
+    EXPECT_LT(sole_velocity.lpNorm<Eigen::Infinity>(), 1e-9);
+    expect_fallback_kkt(qp, r);
+  }
+  EXPECT_EQ(stage2, 50);
 }
 
 TEST(LegQp, NonFiniteInputsAreInvalid) {
@@ -549,7 +593,8 @@ TEST(LegQp, SolveDoesNotAllocate) {
     int seen[4] = {0, 0, 0, 0};
     for (int t = 0; t < 400; ++t) {
       syn.randomize(rng, t % 2 == 0);
-      if (t % 7 == 0) syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);  // relaxed/hold
+      if (t % 7 == 0) syn.in.swing_sole.pose.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);  // relaxed stage 2/hold
+      if (t % 5 == 0) syn.in.waist.pose.translation() += Eigen::Vector3d(5.0, 0.0, 0.0);       // relaxed stage 1/hold
       if (t % 11 == 0) syn.in.q[2] = 2.0;                                                     // hold
       if (t % 13 == 0) syn.in.waist.velocity[0] = std::nan("");                               // invalid
       Eigen::internal::set_is_malloc_allowed(false);

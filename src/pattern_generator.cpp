@@ -490,6 +490,7 @@ const CycleOutput& PatternGenerator::step() {
   out_.waist_yaw_reference = w.yaw;
   out_.waist_yaw_relaxation = r.e_yaw;
   out_.qp_fallback_stage = r.fallback_stage;
+  out_.swing_yaw_relaxation = r.e_swing_yaw;
   out_.qp_status = r.status;
   out_.min_distance = min_pair_distance(I.model, I.kin);
   const auto t6 = Clock::now();

@@ -47,8 +47,9 @@ struct GeneratorSettings {
   /// Waist-yaw relaxation (Sec. VII, LegQpSettings): when both feet are fixed the 12 task rows
   /// leave no freedom, and a turn that puts the hip yaws at their limits has no solution; relaxing
   /// the waist's rotation about the vertical lets the waist lag its yaw reference there, and
-  /// return to it once free (docs/solver.md).
-  WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::Off;
+  /// return to it once free (docs/solver.md). WhenInfeasible (measured: the 110-degree turns
+  /// without any fallback cycle, every other shipped walk unchanged).
+  WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::WhenInfeasible;
   double waist_yaw_weight = 1e5;
   double freeze_window_ratio = 0.25;
   /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum
@@ -111,6 +112,7 @@ struct CycleOutput {
   double waist_yaw_reference = 0.0;  ///< the waist yaw the QP tracked (world, continuous) [rad]
   double waist_yaw_relaxation = 0.0; ///< e_psi, the waist-yaw relaxation [rad/s] (0 when hard)
   int qp_fallback_stage = 0;         ///< LegQpResult::fallback_stage
+  double swing_yaw_relaxation = 0.0; ///< e_yaw of the swing sole [rad/s] (0 when hard)
   double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]
   QpStatus qp_status = QpStatus::Ok;
   bool footprints_changed = false;

@@ -174,6 +174,7 @@ void expose_leg_qp(nb::module_& m) {
       .def_ro("fallback_stage", &LegQpResult::fallback_stage)
       .def_ro("e_yaw", &LegQpResult::e_yaw)
       .def_ro("yaw_relaxed", &LegQpResult::yaw_relaxed)
+      .def_ro("e_swing_yaw", &LegQpResult::e_swing_yaw)
       .def_ro("equality_residual", &LegQpResult::equality_residual)
       .def_ro("inequality_violation", &LegQpResult::inequality_violation)
       .def_ro("active_set_size", &LegQpResult::active_set_size)

@@ -74,6 +74,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("waist_yaw_reference", &CycleOutput::waist_yaw_reference)
       .def_ro("waist_yaw_relaxation", &CycleOutput::waist_yaw_relaxation)
       .def_ro("qp_fallback_stage", &CycleOutput::qp_fallback_stage)
+      .def_ro("swing_yaw_relaxation", &CycleOutput::swing_yaw_relaxation)
       .def_ro("min_distance", &CycleOutput::min_distance)
       .def_prop_ro("qp_status", [](const CycleOutput& o) { return std::string(to_string(o.qp_status)); })
       .def_ro("footprints_changed", &CycleOutput::footprints_changed)

@@ -20,7 +20,7 @@ using eiquadprog::solvers::EIQUADPROG_FAST_OPTIMAL;
 constexpr int kJointRows = 2 * kLegDofs;
 constexpr int kEqualities = 12;  // waist and swing sole, 6 + 6
 constexpr int kSoleRows = 6;     // rows 6..11: the other sole (held in double support, swinging in single)
-constexpr int kMaxRelaxed = 4;   // e_x, e_y, e_z, e_psi
+constexpr int kMaxRelaxed = 5;   // e_x, e_y, e_z, e_psi, e_yaw of the swing sole
 constexpr double kMinTaskPivotRatio = 1e-8;  // below: the elimination hands over to the full problem
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -167,8 +167,10 @@ struct LegQp::Impl {
   JointDamperParameters joint_params;
 
   int ne = 2, n = 14, neq = kEqualities, nin = 24, npairs = 0;
-  int col_ez = -1, col_epsi = -1;  // columns of e_z (Eq. 12) and e_psi (waist yaw), -1 without
-  bool yaw_relaxed = false;         // e_psi's column is active this cycle
+  // Columns of e_z (Eq. 12), e_psi (waist yaw) and e_yaw (swing-sole yaw), -1 without.
+  int col_ez = -1, col_epsi = -1, col_eyaw = -1;
+  bool yaw_relaxed = false;         // the yaw columns are active this cycle
+  bool swing_relaxed_now = false;
 
   // Eq. (7) as assembled (inspection) and its identity-Hessian form for the solver.
   Eigen::MatrixXd H, A, C, Hy, CEy;
@@ -214,6 +216,8 @@ struct LegQp::Impl {
     col_ez = settings.soft_waist_height ? kLegDofs + 2 : -1;
     col_epsi = settings.waist_yaw_relaxation != WaistYawRelaxation::Off ? kLegDofs + (col_ez >= 0 ? 3 : 2) : -1;
     ne = 2 + (col_ez >= 0 ? 1 : 0) + (col_epsi >= 0 ? 1 : 0);
+    const WaistYawRelaxation mode = settings.waist_yaw_relaxation;
+    if (mode == WaistYawRelaxation::Always || mode == WaistYawRelaxation::WhenInfeasible) col_eyaw = kLegDofs + ne++;
     n = kLegDofs + ne;
     npairs = static_cast<int>(model.collision_pairs.size());
     nin = kJointRows + npairs;
@@ -306,7 +310,8 @@ struct LegQp::Impl {
     // Waist yaw <- e_psi (Sec. VII): row 5 is the waist's angular velocity about S's vertical.
     const WaistYawRelaxation mode = settings.waist_yaw_relaxation;
     yaw_relaxed = mode == WaistYawRelaxation::Always || (mode == WaistYawRelaxation::DoubleSupport && !in.swing_relaxed);
-    if (col_epsi >= 0) A(5, col_epsi) = yaw_relaxed ? 1.0 : 0.0;
+    swing_relaxed_now = in.swing_relaxed;
+    set_yaw_columns(in.swing_relaxed);
     b.head<6>() = required_velocity(in.waist, k.waist_in_support, settings.task_gain);
     b.tail<6>() = required_velocity(in.swing_sole, k.swing_sole_in_support, settings.task_gain);
 
@@ -314,6 +319,7 @@ struct LegQp::Impl {
     result.stiffness = in.swing_relaxed ? schedule.weight(in.single_support_phase) : settings.stiffness_high;
     H(kLegDofs, kLegDofs) = result.stiffness;
     H(kLegDofs + 1, kLegDofs + 1) = result.stiffness;
+    if (col_eyaw >= 0) H(col_eyaw, col_eyaw) = result.stiffness;
     if (col_ez >= 0) H(col_ez, col_ez) = settings.waist_height_weight;
     if (col_epsi >= 0) H(col_epsi, col_epsi) = settings.waist_yaw_weight;
 
@@ -465,14 +471,21 @@ struct LegQp::Impl {
     return true;
   }
 
-  /// WaistYawRelaxation::WhenInfeasible: Eq. (7) once more with e_psi's column active.
+  /// The yaw relaxations of this cycle: waist yaw <- e_psi (row 5, the waist's angular velocity
+  /// about S's vertical) and, in single support, swing-sole yaw <- e_yaw (row 11).
+  void set_yaw_columns(bool swing_relaxed) {
+    if (col_epsi >= 0) A(5, col_epsi) = yaw_relaxed ? 1.0 : 0.0;
+    if (col_eyaw >= 0) A(11, col_eyaw) = yaw_relaxed && swing_relaxed ? 1.0 : 0.0;
+  }
+
+  /// WaistYawRelaxation::WhenInfeasible: Eq. (7) once more with the yaw relaxations active.
   bool retry_with_yaw_relaxed() {
     if (settings.waist_yaw_relaxation != WaistYawRelaxation::WhenInfeasible || yaw_relaxed) return false;
     yaw_relaxed = true;
-    A(5, col_epsi) = 1.0;
+    set_yaw_columns(swing_relaxed_now);
     if (solve_primary()) return true;
     yaw_relaxed = false;  // the fallbacks solve the problem as first posed
-    A(5, col_epsi) = 0.0;
+    set_yaw_columns(swing_relaxed_now);
     return false;
   }
 
@@ -546,6 +559,7 @@ struct LegQp::Impl {
     result.qdot = x.head<kLegDofs>();
     result.e.setZero();
     result.e_yaw = 0.0;
+    result.e_swing_yaw = 0.0;
     result.yaw_relaxed = yaw_relaxed && (result.status == QpStatus::Ok || result.status == QpStatus::RelaxedTasks);
     if (result.status == QpStatus::Ok || result.status == QpStatus::RelaxedTasks) {
       if (in.swing_relaxed) {
@@ -553,6 +567,7 @@ struct LegQp::Impl {
         result.e[1] = b[7] - A.block<1, kLegDofs>(7, 0).dot(result.qdot);
       }
       if (col_ez >= 0) result.e[2] = b[2] - A.block<1, kLegDofs>(2, 0).dot(result.qdot);
+      if (col_eyaw >= 0 && yaw_relaxed && in.swing_relaxed) result.e_swing_yaw = b[11] - A.block<1, kLegDofs>(11, 0).dot(result.qdot);
       if (yaw_relaxed) result.e_yaw = b[5] - A.block<1, kLegDofs>(5, 0).dot(result.qdot);
     }
     if (result.status != QpStatus::Ok) {  // Ok: computed by acceptable() at this x
@@ -585,6 +600,7 @@ const LegQpResult& LegQp::solve(const LegQpInput& in) {
     r.qdot.setZero();
     r.e.setZero();
     r.e_yaw = 0.0;
+    r.e_swing_yaw = 0.0;
     r.yaw_relaxed = false;
     r.equality_residual = 0.0;
     r.inequality_violation = 0.0;

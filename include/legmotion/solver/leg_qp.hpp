@@ -3,7 +3,7 @@
 // relaxation of the swing foot, Eq. (7)-(9) (and of the waist height, Eq. (12)).
 //
 // Variables x = q~ = [qdot; e], qdot in R^12, e = [e_x, e_y] (Eq. 9), + e_z (Eq. 12), + e_psi
-// (waist yaw, Sec. VII; WaistYawRelaxation), in this order.
+// (waist yaw, Sec. VII; WaistYawRelaxation), + e_yaw (swing-sole yaw), in this order.
 //   min  1/2 x^T H x + g^T x,     H = W = diag(I_12, W_e),  g = 0                   Eq. (7)-(8)
 //   s.t. A x = b:   [J_waist S_waist; J_foot S_foot] x = [x'_waist; x'_foot]        (12 rows)
 //        C x >= d:  qdot_j >= qdot_min_j,  -qdot_j >= -qdot_max_j                   Eq. (4)-(6) (24 rows)
@@ -54,13 +54,18 @@
 
 namespace legmotion {
 
-/// When the waist's rotation about the vertical gets its relaxation e_psi (the paper's Sec. VII:
-/// with both feet fixed the solution space can be empty; relax the waist yaw). docs/solver.md.
+/// When the rotations about the vertical relax (the paper's Sec. VII: with both feet fixed the
+/// solution space can be empty; relax the waist's rotation about the vertical axis): the waist
+/// yaw row gets e_psi (weight waist_yaw_weight) and, in single support, the swing sole's yaw row
+/// gets e_yaw (weight W_e of the stiffness schedule, like e_x, e_y: the sole is in the air).
+/// Measured on the 110-degree turns, the cycles without a solution are in single support, with
+/// the support and the swing hip yaws at their dampers together: both rows must give
+/// (docs/solver.md).
 enum class WaistYawRelaxation {
-  Off,             ///< the waist yaw row is hard (the paper's Eq. 7-9)
-  DoubleSupport,   ///< relaxed in double support (swing_relaxed = false)
-  Always,          ///< relaxed in every cycle
-  WhenInfeasible,  ///< hard; relaxed only when the hard problem has no solution (a second solve)
+  Off,             ///< both yaw rows hard (the paper's Eq. 7-9)
+  DoubleSupport,   ///< the waist yaw relaxed in double support only (the paper's proposal as written)
+  Always,          ///< both relaxed in every cycle
+  WhenInfeasible,  ///< hard; both relaxed only when the hard problem has no solution (a second solve)
 };
 /// "off", "double_support", "always", "when_infeasible".
 const char* to_string(WaistYawRelaxation mode);
@@ -82,8 +87,8 @@ struct LegQpSettings {
   double stiffness_hold_fraction = 0.1;   ///< StiffnessScheduleSettings::hold_fraction
   double stiffness_ramp_fraction = 0.25;  ///< StiffnessScheduleSettings::ramp_fraction
   double waist_height_weight = 1.0;    ///< W_e of e_z (paper, Eq. 12)
-  /// Waist-yaw relaxation e_psi (an extra variable whenever not Off: the QP's size is fixed per
-  /// setting) and its weight.
+  /// Yaw relaxation: e_psi (an extra variable whenever not Off) and e_yaw (Always and
+  /// WhenInfeasible): the QP's size is fixed per setting.
   WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::Off;
   double waist_yaw_weight = 1e5;
   double fallback_task_weight = 1e4;   ///< w of fallback 1: damped least squares with damping 1/w
@@ -155,6 +160,8 @@ struct LegQpResult {
   /// e_psi = x'_yaw - J_yaw qdot on the waist-yaw row when it was relaxed [rad/s], else 0.
   double e_yaw = 0.0;
   bool yaw_relaxed = false;  ///< the waist-yaw row was relaxed in the returned solution
+  /// e_yaw = x'_yaw - J_yaw qdot on the swing-sole yaw row when relaxed [rad/s], else 0.
+  double e_swing_yaw = 0.0;
 };
 
 class LegQp {
@@ -172,7 +179,7 @@ class LegQp {
   const LegQpResult& result() const;
 
   int n_variables() const;       ///< 12 + n_relaxed()
-  int n_relaxed() const;         ///< 2, + 1 with soft_waist_height, + 1 with waist_yaw_relaxation
+  int n_relaxed() const;         ///< 2, + 1 with soft_waist_height, + 1 or 2 with waist_yaw_relaxation
   int n_equalities() const;      ///< 12
   int n_inequalities() const;    ///< n_joint_rows() + n_collision_rows()
   int n_joint_rows() const;      ///< 24

@@ -212,6 +212,50 @@ TEST(PatternGenerator, StartStanceCloserThanTheSafetyDistanceIsRefused) {
   EXPECT_NO_THROW(PatternGenerator(testing::hrp2like_config(), s, Pose2{0.0, 0.095, 0.0}, Pose2{0.0, -0.095, 0.0}));
 }
 
+// The 110-degree turn of wide_step_turning.yaml (and its mirror): with both hip yaws at their
+// dampers in single support the hard problem has no solution for 17 cycles. With the yaw
+// relaxation (WhenInfeasible) every cycle is solved (no fallback), the soles stay put and the
+// waist stays within 1 degree of its yaw reference.
+TEST(PatternGenerator, WideStepTurningWithYawRelaxation) {
+  for (const double sign : {1.0, -1.0}) {
+    const double deg = M_PI / 180.0;
+    for (const WaistYawRelaxation mode : {WaistYawRelaxation::Off, WaistYawRelaxation::WhenInfeasible}) {
+      GeneratorSettings s;
+      s.soft_waist_height = true;
+      s.waist_yaw_relaxation = mode;
+      PatternGenerator g(testing::hrp2like_config(), s, Pose2{0.0, 0.095, 0.0}, Pose2{0.0, -0.095, 0.0}, 1.0, 1.0);
+      const Side first = sign > 0 ? Side::Left : Side::Right;
+      const double yaws[3] = {55 * deg, 110 * deg, 110 * deg};
+      for (int i = 0; i < 3; ++i) {
+        Footstep f;
+        f.side = i % 2 == 0 ? first : other(first);
+        const double lateral = f.side == Side::Left ? 0.095 : -0.095;
+        const double yaw = sign * yaws[i];
+        f.pose = Pose2{-std::sin(yaw) * lateral, std::cos(yaw) * lateral, yaw};
+        f.single_support = 0.8;
+        f.step_height = 0.05;
+        g.add_footstep(f);
+      }
+      int not_ok = 0;
+      double yaw_dev = 0.0;
+      while (!g.finished()) {
+        const CycleOutput& o = g.step();
+        not_ok += o.qp_status != QpStatus::Ok;
+        const double yaw = std::atan2(o.waist.linear()(1, 0), o.waist.linear()(0, 0));
+        yaw_dev = std::max(yaw_dev, std::abs(wrap_angle(yaw - o.waist_yaw_reference)));
+      }
+      SCOPED_TRACE(std::string(to_string(mode)) + (sign > 0 ? " left" : " right"));
+      EXPECT_TRUE(g.failure().empty()) << g.failure();
+      if (mode == WaistYawRelaxation::Off) {
+        EXPECT_GT(not_ok, 0);  // the measured 17 fallback cycles
+      } else {
+        EXPECT_EQ(not_ok, 0);
+        EXPECT_LT(yaw_dev, 1.0 * deg);
+      }
+    }
+  }
+}
+
 // Random ill-placed walks (overlapping, crossed, turned, out-of-reach landings, changes at any
 // cycle): whatever the solver falls back to, no standing sole slides and no sole goes below the
 // ground, and a walk that ends early says why.

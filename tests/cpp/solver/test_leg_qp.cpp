@@ -183,6 +183,60 @@ TEST(LegQp, KktResidualsOnRandomProblems) {
   }
 }
 
+// The yaw relaxations (Sec. VII): with them active the problem is Eq. (7) with one or two more
+// relaxed rows, solved to the same KKT accuracy; e_psi and e_yaw mean what they say, the QP's
+// size never changes, and WhenInfeasible solves the hard problem first (the same x wherever
+// it is feasible) and relaxes only when it has no solution.
+TEST(LegQp, YawRelaxationKktAndMeaning) {
+  std::mt19937 rng(9);
+  for (const WaistYawRelaxation mode :
+       {WaistYawRelaxation::DoubleSupport, WaistYawRelaxation::Always, WaistYawRelaxation::WhenInfeasible}) {
+    Synthetic syn;
+    LegQpSettings s = settings_with(true);
+    s.waist_yaw_relaxation = mode;
+    LegQp qp(syn.model, s), hard(syn.model, settings_with(true));
+    EXPECT_EQ(qp.n_relaxed(), mode == WaistYawRelaxation::DoubleSupport ? 4 : 5);
+    int rescued = 0, relaxed_rows = 0;
+    for (int t = 0; t < 300; ++t) {
+      syn.randomize(rng, t % 2 == 0);
+      if (t % 3 == 0) syn.in.waist.pose.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * syn.in.waist.pose.linear();
+      const LegQpResult h = hard.solve(syn.in);
+      const LegQpResult& r = qp.solve(syn.in);
+      ASSERT_EQ(qp.n_variables(), 12 + qp.n_relaxed());
+      if (r.status != QpStatus::Ok) continue;
+      // Turns of 0.3 rad ask |b| ~ 30 rad/s of the yaw rows and W_psi = 1e5: the multipliers are
+      // large, and complementarity (mu times slack, not normalised by mu) scales with them.
+      const Kkt k = kkt(qp);
+      EXPECT_LT(std::max({k.stationarity, k.equality, k.inequality, k.dual}), 1e-8) << to_string(mode) << " trial " << t;
+      EXPECT_LT(k.complementarity, 1e-6) << to_string(mode) << " trial " << t;
+      if (r.yaw_relaxed) {
+        ++relaxed_rows;
+        EXPECT_NEAR(r.e_yaw, qp.b()[5] - qp.A().row(5).head<12>().dot(r.qdot), 1e-9);
+        if (syn.in.swing_relaxed && mode != WaistYawRelaxation::DoubleSupport)
+          EXPECT_NEAR(r.e_swing_yaw, qp.b()[11] - qp.A().row(11).head<12>().dot(r.qdot), 1e-9);
+        else
+          EXPECT_EQ(r.e_swing_yaw, 0.0);
+      } else {
+        EXPECT_EQ(r.e_yaw, 0.0);
+        EXPECT_EQ(r.e_swing_yaw, 0.0);
+      }
+      if (mode == WaistYawRelaxation::WhenInfeasible) {
+        if (h.status == QpStatus::Ok) {
+          EXPECT_FALSE(r.yaw_relaxed);
+          EXPECT_LT((r.qdot - h.qdot).lpNorm<Eigen::Infinity>(), 1e-12);
+        } else {
+          EXPECT_TRUE(r.yaw_relaxed);
+          ++rescued;
+        }
+      }
+      if (mode == WaistYawRelaxation::DoubleSupport) EXPECT_EQ(r.yaw_relaxed, !syn.in.swing_relaxed);
+    }
+    EXPECT_GT(relaxed_rows, 0) << to_string(mode);
+    if (mode == WaistYawRelaxation::WhenInfeasible) EXPECT_GT(rescued, 0);
+  }
+  EXPECT_STREQ(to_string(WaistYawRelaxation::WhenInfeasible), "when_infeasible");
+}
+
 // e = x' - J qdot on the relaxed rows; in double support e = 0 and both soles follow exactly.
 TEST(LegQp, RelaxationMeaning) {
   std::mt19937 rng(8);
@@ -584,11 +638,12 @@ TEST(LegQp, SettingsAndModelValidation) {
 // solve() allocates nothing, whatever path it takes (Ok, fallbacks, invalid input).
 TEST(LegQp, SolveDoesNotAllocate) {
   std::mt19937 rng(18);
-  for (const int variant : {0, 1, 2, 3}) {
+  for (const int variant : {0, 1, 2, 3, 4, 5}) {
     const bool soft = variant % 2 == 1;
     Synthetic syn;
     LegQpSettings s = settings_with(soft);
-    s.eliminate_equalities = variant < 2;
+    s.eliminate_equalities = variant < 2 || variant >= 4;
+    if (variant >= 4) s.waist_yaw_relaxation = variant == 4 ? WaistYawRelaxation::WhenInfeasible : WaistYawRelaxation::Always;
     LegQp qp(syn.model, s);
     int seen[4] = {0, 0, 0, 0};
     for (int t = 0; t < 400; ++t) {

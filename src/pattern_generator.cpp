@@ -94,7 +94,7 @@ struct PatternGenerator::Impl {
   RobotModel model;
   LegQp qp;
   FootstepPlan plan;
-  ConvexPolygon sole;
+  ConvexPolygon sole[2];  // each foot's outline in its sole frame (RobotConfig::sole_polygon_of)
   SwingTrajectory swing;
   std::unique_ptr<CogGenerator> cog;
   LegKinematics kin;
@@ -114,8 +114,9 @@ struct PatternGenerator::Impl {
   Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
       : model(robot),
         qp(model, qs),
-        sole(ConvexPolygon::from_points(robot.sole_polygon)),
-        swing(sole, ss) {}
+        sole{ConvexPolygon::from_points(robot.sole_polygon_of(Side::Left)),
+             ConvexPolygon::from_points(robot.sole_polygon_of(Side::Right))},
+        swing(sole[0], sole[1], ss) {}
 
   double time() const { return static_cast<double>(cycle) * dt; }
 };
@@ -164,35 +165,49 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   I.q = robot.half_sitting;
 
   // Settle the initial posture on the start stance: left sole at start_left, right sole at
-  // start_right, waist above the stance centre at the half-sitting height and offset.
+  // start_right, waist at the half-sitting height and orientation offset, placed so that the
+  // whole-body COM stands above the stance centre (the midpoint of the feet's ZMP points,
+  // RobotConfig::zmp_point_of: the COG generator starts at rest there). The COM moves with the
+  // legs, so the waist is shifted by the remaining COM error and the posture settled again
+  // (each round shrinks the error by about the legs' share of the mass).
   I.support = Side::Left;
   I.support_world = ground_pose(start_left);
   I.model.compute(I.q, Side::Left, I.kin);
   const Eigen::Isometry3d waist_hs = I.kin.waist_in_support;           // half-sitting, left frame
-  const Eigen::Isometry3d right_hs = I.kin.swing_sole_in_support;
-  const Eigen::Vector3d waist_from_mid = waist_hs.translation() - 0.5 * right_hs.translation();
+  const Eigen::Vector3d waist_from_com = waist_hs.translation() - I.kin.com;
   const Eigen::Isometry3d right_target = I.support_world.inverse() * ground_pose(start_right);
   const double mean_yaw = 0.5 * wrap_angle(start_right.yaw - start_left.yaw);
   const Eigen::Matrix3d Rmid = Eigen::AngleAxisd(mean_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector2d zl = robot.zmp_point_of(Side::Left), zr = robot.zmp_point_of(Side::Right);
+  const Eigen::Vector3d stance_centre =
+      0.5 * (Eigen::Vector3d(zl.x(), zl.y(), 0.0) + right_target * Eigen::Vector3d(zr.x(), zr.y(), 0.0));
   TaskReference wref, fref;
   wref.pose.linear() = Rmid;
-  wref.pose.translation() = 0.5 * right_target.translation() + Rmid * waist_from_mid;
+  Eigen::Vector3d offset_xy = Rmid * waist_from_com;
+  wref.pose.translation() << stance_centre.x() + offset_xy.x(), stance_centre.y() + offset_xy.y(),
+      waist_hs.translation().z();
   fref.pose = right_target;
   I.qp_in.kinematics = &I.kin;
   I.qp_in.swing_relaxed = false;
-  I.qp_in.waist = wref;
   I.qp_in.swing_sole = fref;
-  for (int it = 0; it < 4000; ++it) {
+  for (int round = 0; round < 4; ++round) {
+    I.qp_in.waist = wref;
+    for (int it = 0; it < 4000; ++it) {
+      I.model.compute(I.q, Side::Left, I.kin);
+      const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
+                         (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
+                         (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
+                         (I.kin.waist_in_support.linear() - Rmid).norm();
+      if (err < 1e-10) break;
+      I.qp_in.q = I.q;
+      const LegQpResult& r = I.qp.solve(I.qp_in);
+      if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
+      I.q += r.qdot * I.dt;
+    }
     I.model.compute(I.q, Side::Left, I.kin);
-    const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
-                       (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
-                       (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
-                       (I.kin.waist_in_support.linear() - Rmid).norm();
-    if (err < 1e-10) break;
-    I.qp_in.q = I.q;
-    const LegQpResult& r = I.qp.solve(I.qp_in);
-    if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
-    I.q += r.qdot * I.dt;
+    const Eigen::Vector2d com_error = (stance_centre - I.kin.com).head<2>();
+    if (com_error.norm() < 1e-6) break;
+    wref.pose.translation().head<2>() += com_error;
   }
   I.model.compute(I.q, Side::Left, I.kin);
   if ((I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() > 1e-4)
@@ -213,7 +228,10 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   cs.control_period = I.dt;
   cs.com_height = com_world.z();
   cs.validate();
-  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw));
+  ZmpPoints zmp_points;
+  zmp_points.point[index(Side::Left)] = zl;
+  zmp_points.point[index(Side::Right)] = zr;
+  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw, zmp_points));
 
   out_.t = 0.0;
   out_.phase = I.plan.phase_at(0.0);
@@ -272,7 +290,8 @@ void PatternGenerator::refresh_overlap(std::size_t i) {
   if (!settings_.landing_modification || i >= I.plan.size()) return;
   const Footstep& st = I.plan[i];
   const Pose2 support = I.plan.foot_before_step(i, other(st.side));
-  const OverlapResult r = resolve_overlap(support, st.pose, I.sole, settings_.foot_margin, st.side);
+  const OverlapResult r = resolve_overlap(support, st.pose, I.sole[index(other(st.side))], I.sole[index(st.side)],
+                                          settings_.foot_margin, st.side);
   if (r.modified) {
     I.plan.set_landing(i, r.landing);
     footprints_[i].by_overlap = true;
@@ -384,7 +403,8 @@ const CycleOutput& PatternGenerator::step() {
       const std::size_t i = static_cast<std::size_t>(I.swinging);
       const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
       const OverlapResult ov =
-          resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin, I.plan[i].side);
+          resolve_overlap(to_pose2(I.support_world), moved, I.sole[index(other(I.plan[i].side))],
+                          I.sole[index(I.plan[i].side)], settings_.foot_margin, I.plan[i].side);
       I.plan.set_landing(i, ov.landing);
       I.swing.correct_landing(ov.landing);
       footprints_[i].by_reach = true;

@@ -86,7 +86,9 @@ def _foot_trajectories(cols, report, footprints, path):
     ax = fig.add_subplot(1, 1, 1)
     poly = (report.get("robot") or {}).get("sole_polygon") or \
         [[0.14, 0.069], [-0.077, 0.069], [-0.077, -0.069], [0.14, -0.069]]
+    foot_poly = {s: ((report.get("robot") or {}).get("sole_polygons") or {}).get(s, poly) for s in ("left", "right")}
     for prefix, color, label in (("lsole", _LEFT, "left sole"), ("rsole", _RIGHT, "right sole")):
+        poly = foot_poly["left" if prefix == "lsole" else "right"]
         x, y = cols[f"{prefix}_x"], cols[f"{prefix}_y"]
         ax.plot(x, y, color=color, linewidth=1.2, label=f"{label} path")
         if len(x):
@@ -97,6 +99,7 @@ def _foot_trajectories(cols, report, footprints, path):
     labelled = set()
     for fp in footprints:
         color = _LEFT if fp["side"] == "left" else _RIGHT
+        poly = foot_poly.get(fp["side"], poly)
         g, r = fp["given"], fp["realized"]
         lab_g = "given" if "given" not in labelled else None
         lab_r = "realized" if "realized" not in labelled else None
@@ -122,7 +125,11 @@ def _foot_trajectories(cols, report, footprints, path):
     _save(fig, path)
 
 
-def _knee_indices(joint_names: Sequence[str]) -> List[int]:
+def _knee_indices(joint_names: Sequence[str], roles: Optional[dict] = None) -> List[int]:
+    if roles:  # report.json's robot.joint_roles: {joint: {leg, role}}
+        by_role = [i for i, j in enumerate(joint_names) if (roles.get(j) or {}).get("role") == "knee"]
+        if by_role:
+            return by_role
     named = [i for i, j in enumerate(joint_names) if "KNEE" in j.upper()]
     if named:
         return named
@@ -136,7 +143,8 @@ def _knee_velocity_ratio(cols, report, joint_names, vmax, path):
     t = cols["t"]
     bounds = _phase_boundaries(t, cols["support"])
     if len(t) >= 2 and vmax is not None:
-        for i, color in zip(_knee_indices(joint_names), (_RIGHT, _LEFT, "k", "g")):
+        roles = (report.get("robot") or {}).get("joint_roles")
+        for i, color in zip(_knee_indices(joint_names, roles), (_RIGHT, _LEFT, "k", "g")):
             q = cols[f"q_{joint_names[i]}"]
             ratio = np.diff(q) / np.diff(t) / vmax[i]
             ax.plot(t[1:], ratio, color=color, linewidth=1.0, label=joint_names[i])
@@ -171,10 +179,19 @@ def _sphere_groups(report: dict) -> Tuple[List[int], List[int]]:
 
         model = pin.buildModelFromUrdf(robot["urdf"])
         joint_group = {}
-        for leg in (0, 6):
-            if leg + 5 < len(names):
-                joint_group[model.getJointId(names[leg + 3])] = ("shank", leg)
-                joint_group[model.getJointId(names[leg + 5])] = ("foot", leg)
+        roles = robot.get("joint_roles")
+        if roles:  # by role, whatever the chain order: links on the knee, links on an ankle joint
+            for j, r in roles.items():
+                leg = 0 if r["leg"] == "right" else 6
+                if r["role"] == "knee":
+                    joint_group[model.getJointId(j)] = ("shank", leg)
+                elif r["role"] in ("ankle_pitch", "ankle_roll"):
+                    joint_group[model.getJointId(j)] = ("foot", leg)
+        else:
+            for leg in (0, 6):
+                if leg + 5 < len(names):
+                    joint_group[model.getJointId(names[leg + 3])] = ("shank", leg)
+                    joint_group[model.getJointId(names[leg + 5])] = ("foot", leg)
         for s in spheres:
             if model.existFrame(s["link"]):
                 g = joint_group.get(model.frames[model.getFrameId(s["link"])].parentJoint)

@@ -655,7 +655,8 @@ def execute_run(prep: PreparedRun, out_dir: str, progress: bool = True,
 
     metrics = _metrics(data, cols, mb.velocity_limits, pair_dist, zmp, footprints, joint_names)
     robot = {k: info[k] for k in ("name", "urdf", "root_link", "joint_names", "locked_joints",
-                                  "sole_frames", "sole_polygon", "collision_spheres",
+                                  "sole_frames", "sole_polygon", "sole_polygons", "zmp_points",
+                                  "joint_roles", "joint_limits", "collision_spheres",
                                   "collision_pairs") if k in info}
     robot["safety_distance"] = float(sc.generator.safety_distance)
     if "config_path" in info:

@@ -176,7 +176,16 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
 
     settings = settings or SimulationSettings()
     settings.validate()
-    spec = mujoco.MjSpec.from_file(os.fspath(urdf))
+    # Mesh resolution (package:// URIs, cmeel paths, paths relative to the URDF): MuJoCo opens
+    # mesh filenames as written, so a copy with absolute paths is loaded when needed.
+    from legmotion.robot_config import urdf_with_resolved_meshes
+
+    spec = mujoco.MjSpec.from_file(urdf_with_resolved_meshes(os.fspath(urdf)))
+    # The URDF's own collision geometry (meshes of Talos, G1) is shown but does not collide: the
+    # contacts are the foot boxes below, as for a URDF without collision geometry (hrp2like).
+    for g in spec.geoms:
+        g.contype = 0
+        g.conaffinity = 0
     spec.option.timestep = settings.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC

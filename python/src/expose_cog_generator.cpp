@@ -47,6 +47,17 @@ void expose_cog_generator(nb::module_& m) {
 
   nb::class_<ZmpReference>(m, "ZmpReference", "The ZMP planned from a FootstepPlan (zmp_plan).")
       .def(nb::init<const FootstepPlan*>(), nb::arg("plan"), nb::keep_alive<1, 2>())
+      .def(
+          "__init__",
+          [](ZmpReference* self, const FootstepPlan* plan, const Eigen::Vector2d& left, const Eigen::Vector2d& right) {
+            ZmpPoints p;
+            p.point[0] = left;
+            p.point[1] = right;
+            new (self) ZmpReference(plan, p);
+          },
+          nb::arg("plan"), nb::arg("left_point"), nb::arg("right_point"), nb::keep_alive<1, 2>(),
+          "Each foot's ZMP point in its sole frame (RobotConfig.zmp_point_of).")
+      .def("point_of", &ZmpReference::point_of, nb::arg("sole"), nb::arg("side"))
       .def("at", &ZmpReference::at, nb::arg("t"))
       .def("start_center", &ZmpReference::start_center)
       .def("final_center", &ZmpReference::final_center)

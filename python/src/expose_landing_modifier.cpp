@@ -24,10 +24,27 @@ void expose_landing_modifier(nb::module_& m) {
         nb::arg("swing_side"),
         "Section V-A without crossing the legs: the minimum translation that does not push the landing "
         "across the support leg.");
+  m.def("resolve_overlap",
+        nb::overload_cast<const Pose2&, const Pose2&, const ConvexPolygon&, const ConvexPolygon&, double>(
+            &resolve_overlap),
+        nb::arg("support_sole"), nb::arg("landing"), nb::arg("support_polygon"), nb::arg("swing_polygon"),
+        nb::arg("foot_margin"), "Section V-A with each foot's own sole outline.");
+  m.def("resolve_overlap",
+        nb::overload_cast<const Pose2&, const Pose2&, const ConvexPolygon&, const ConvexPolygon&, double, Side>(
+            &resolve_overlap),
+        nb::arg("support_sole"), nb::arg("landing"), nb::arg("support_polygon"), nb::arg("swing_polygon"),
+        nb::arg("foot_margin"), nb::arg("swing_side"),
+        "Section V-A without crossing the legs, with each foot's own sole outline.");
   m.attr("kCrossingCosine") = kCrossingCosine;
   m.def("apply_relaxation_feedback", &apply_relaxation_feedback, nb::arg("landing"),
         nb::arg("support_yaw"), nb::arg("e_xy"), nb::arg("dt"),
         "Eq. (10)-(11): landing - R_z(support_yaw) [e_x, e_y] dt.");
-  m.def("resolve_plan_overlaps", &resolve_plan_overlaps, nb::arg("plan"), nb::arg("sole_polygon"),
-        nb::arg("foot_margin"), "Section V-A on every footstep of a plan; returns the count moved.");
+  m.def("resolve_plan_overlaps",
+        nb::overload_cast<FootstepPlan&, const ConvexPolygon&, double>(&resolve_plan_overlaps), nb::arg("plan"),
+        nb::arg("sole_polygon"), nb::arg("foot_margin"),
+        "Section V-A on every footstep of a plan; returns the count moved.");
+  m.def("resolve_plan_overlaps",
+        nb::overload_cast<FootstepPlan&, const ConvexPolygon&, const ConvexPolygon&, double>(&resolve_plan_overlaps),
+        nb::arg("plan"), nb::arg("left_sole"), nb::arg("right_sole"), nb::arg("foot_margin"),
+        "Section V-A on every footstep of a plan, each foot with its own outline; returns the count moved.");
 }

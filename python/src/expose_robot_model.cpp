@@ -22,6 +22,23 @@ void expose_robot_model(nb::module_& m) {
       .def_rw("center", &CollisionSphere::center)
       .def_rw("radius", &CollisionSphere::radius);
 
+  nb::class_<SoleOffset>(m, "SoleOffset", "A sole frame added to a link at (xyz, rpy); empty parent_link: none.")
+      .def(nb::init<>())
+      .def_rw("parent_link", &SoleOffset::parent_link)
+      .def_rw("xyz", &SoleOffset::xyz)
+      .def_rw("rpy", &SoleOffset::rpy);
+
+  nb::class_<JointLimitOverride>(m, "JointLimitOverride", "Overrides of a leg joint's URDF limits (NaN: keep).")
+      .def(nb::init<>())
+      .def_rw("lower", &JointLimitOverride::lower)
+      .def_rw("upper", &JointLimitOverride::upper)
+      .def_rw("velocity", &JointLimitOverride::velocity);
+
+  nb::enum_<ZmpPoint>(m, "ZmpPoint")
+      .value("SoleCentre", ZmpPoint::SoleCentre)
+      .value("SoleFrame", ZmpPoint::SoleFrame)
+      .value("Custom", ZmpPoint::Custom);
+
   nb::class_<RobotConfig>(m, "RobotConfig",
                           "Leg joints, sole frames, sole polygon and collision geometry of a biped.")
       .def(nb::init<>())
@@ -42,6 +59,30 @@ void expose_robot_model(nb::module_& m) {
           "right_sole_frame", [](const RobotConfig& c) { return c.sole_frames[1]; },
           [](RobotConfig& c, const std::string& v) { c.sole_frames[1] = v; })
       .def_rw("sole_polygon", &RobotConfig::sole_polygon)
+      .def_prop_rw(
+          "left_sole_polygon", [](const RobotConfig& c) { return c.sole_polygons[0]; },
+          [](RobotConfig& c, const std::vector<Eigen::Vector2d>& v) { c.sole_polygons[0] = v; },
+          "The left foot's own outline (empty: sole_polygon).")
+      .def_prop_rw(
+          "right_sole_polygon", [](const RobotConfig& c) { return c.sole_polygons[1]; },
+          [](RobotConfig& c, const std::vector<Eigen::Vector2d>& v) { c.sole_polygons[1] = v; },
+          "The right foot's own outline (empty: sole_polygon).")
+      .def_prop_rw(
+          "left_sole_offset", [](const RobotConfig& c) { return c.sole_offsets[0]; },
+          [](RobotConfig& c, const SoleOffset& v) { c.sole_offsets[0] = v; })
+      .def_prop_rw(
+          "right_sole_offset", [](const RobotConfig& c) { return c.sole_offsets[1]; },
+          [](RobotConfig& c, const SoleOffset& v) { c.sole_offsets[1] = v; })
+      .def_rw("joint_limits", &RobotConfig::joint_limits)
+      .def_rw("zmp_point", &RobotConfig::zmp_point)
+      .def_prop_rw(
+          "left_zmp_point", [](const RobotConfig& c) -> Eigen::Vector2d { return c.zmp_points[0]; },
+          [](RobotConfig& c, const Eigen::Vector2d& v) { c.zmp_points[0] = v; })
+      .def_prop_rw(
+          "right_zmp_point", [](const RobotConfig& c) -> Eigen::Vector2d { return c.zmp_points[1]; },
+          [](RobotConfig& c, const Eigen::Vector2d& v) { c.zmp_points[1] = v; })
+      .def("sole_polygon_of", &RobotConfig::sole_polygon_of, nb::arg("side"))
+      .def("zmp_point_of", &RobotConfig::zmp_point_of, nb::arg("side"))
       .def_rw("collision_spheres", &RobotConfig::collision_spheres)
       .def_rw("collision_pairs", &RobotConfig::collision_pairs)
       .def_rw("half_sitting", &RobotConfig::half_sitting)
@@ -65,6 +106,8 @@ void expose_robot_model(nb::module_& m) {
       .def_prop_ro("config", &RobotModel::config)
       .def("joint_names", &RobotModel::joint_names)
       .def("n_spheres", &RobotModel::n_spheres)
+      .def("sphere_leg", &RobotModel::sphere_leg, nb::arg("i"),
+           "The leg sphere i moves with: 0 left, 1 right, -1 neither.")
       .def("collision_pairs", &RobotModel::collision_pairs)
       .def("lower_limits", &RobotModel::lower_limits)
       .def("upper_limits", &RobotModel::upper_limits)

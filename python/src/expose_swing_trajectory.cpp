@@ -55,8 +55,14 @@ void expose_swing_trajectory(nb::module_& m) {
   m.def("choose_path", &choose_path, nb::arg("a"), nb::arg("b"), nb::arg("half_line_origin"),
         nb::arg("half_line_direction"));
   m.def("outside_direction", &outside_direction, nb::arg("support_side"), nb::arg("support_sole"));
-  m.def("forbidden_region", &forbidden_region, nb::arg("support_sole"), nb::arg("swing_yaw"),
-        nb::arg("sole_polygon"), nb::arg("margin"));
+  m.def("forbidden_region",
+        nb::overload_cast<const Pose2&, double, const ConvexPolygon&, double>(&forbidden_region),
+        nb::arg("support_sole"), nb::arg("swing_yaw"), nb::arg("sole_polygon"), nb::arg("margin"));
+  m.def("forbidden_region",
+        nb::overload_cast<const Pose2&, double, const ConvexPolygon&, const ConvexPolygon&, double>(
+            &forbidden_region),
+        nb::arg("support_sole"), nb::arg("swing_yaw"), nb::arg("support_polygon"), nb::arg("swing_polygon"),
+        nb::arg("margin"));
 
   // hoff_arbib.hpp: functions return the new state instead of updating in place.
   nb::class_<HoffArbibState>(m, "HoffArbibState")
@@ -111,6 +117,8 @@ void expose_swing_trajectory(nb::module_& m) {
   nb::class_<SwingTrajectory>(m, "SwingTrajectory")
       .def(nb::init<const ConvexPolygon&, const SwingSettings&>(), nb::arg("sole_polygon"),
            nb::arg("settings") = SwingSettings{})
+      .def(nb::init<const ConvexPolygon&, const ConvexPolygon&, const SwingSettings&>(), nb::arg("left_sole"),
+           nb::arg("right_sole"), nb::arg("settings") = SwingSettings{})
       .def("start", &SwingTrajectory::start, nb::arg("swing_side"), nb::arg("support"),
            nb::arg("start"), nb::arg("landing"), nb::arg("duration"), nb::arg("step_height"))
       .def("set_landing", &SwingTrajectory::set_landing, nb::arg("landing"))
@@ -124,6 +132,7 @@ void expose_swing_trajectory(nb::module_& m) {
       .def("reference", [](const SwingTrajectory& t) { return SwingReference(t.reference()); })
       .def("settings", [](const SwingTrajectory& t) { return t.settings(); })
       .def("sole_polygon", [](const SwingTrajectory& t) { return t.sole_polygon(); })
+      .def("sole_polygon_of", [](const SwingTrajectory& t, Side s) { return t.sole_polygon(s); }, nb::arg("side"))
       .def("swing_side", &SwingTrajectory::swing_side)
       .def("support", [](const SwingTrajectory& t) { return t.support(); })
       .def("landing", [](const SwingTrajectory& t) { return t.landing(); })

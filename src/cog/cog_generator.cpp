@@ -25,10 +25,11 @@ double mean_yaw(double a, double b) { return a + 0.5 * wrap_angle(b - a); }
 
 CogGenerator::CogGenerator(const FootstepPlan* plan, const CogSettings& settings,
                            const Eigen::Vector3d& initial_com,
-                           const Eigen::Vector3d& waist_offset, double initial_waist_yaw)
+                           const Eigen::Vector3d& waist_offset, double initial_waist_yaw,
+                           const ZmpPoints& zmp_points)
     : plan_(require_plan(plan)),
       settings_(validated(settings)),
-      zmp_(plan),
+      zmp_(plan, zmp_points),
       preview_(settings_),
       com_z_(initial_com.z()),
       waist_offset_(waist_offset),

@@ -1,20 +1,27 @@
 #include "legmotion/cog/zmp_reference.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace legmotion {
 
 namespace {
-Eigen::Vector2d position(const Pose2& p) { return Eigen::Vector2d(p.x, p.y); }
-
 Eigen::Vector2d transfer(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double t, double t_a,
                          double t_b) {
   return a + ZmpReference::transfer_profile((t - t_a) / (t_b - t_a)) * (b - a);
 }
 }  // namespace
 
-ZmpReference::ZmpReference(const FootstepPlan* plan) : plan_(plan) {
+ZmpReference::ZmpReference(const FootstepPlan* plan, const ZmpPoints& points) : plan_(plan), points_(points) {
   if (plan == nullptr) throw InvalidArgument("plan", "must not be null");
+  if (!points.point[0].allFinite() || !points.point[1].allFinite())
+    throw InvalidArgument("zmp_point", "must be finite");
+}
+
+Eigen::Vector2d ZmpReference::point_of(const Pose2& sole, Side s) const {
+  const Eigen::Vector2d& z = points_.point[index(s)];
+  const double c = std::cos(sole.yaw), sn = std::sin(sole.yaw);
+  return Eigen::Vector2d(sole.x + c * z.x() - sn * z.y(), sole.y + sn * z.x() + c * z.y());
 }
 
 double ZmpReference::transfer_profile(double tau) {
@@ -23,17 +30,18 @@ double ZmpReference::transfer_profile(double tau) {
 }
 
 Eigen::Vector2d ZmpReference::start_center() const {
-  return 0.5 * (position(plan_->start(Side::Left)) + position(plan_->start(Side::Right)));
+  return 0.5 * (point_of(plan_->start(Side::Left), Side::Left) + point_of(plan_->start(Side::Right), Side::Right));
 }
 
 Eigen::Vector2d ZmpReference::final_center() const {
   const std::size_t n = plan_->size();
-  return 0.5 * (position(plan_->foot_before_step(n, Side::Left)) +
-                position(plan_->foot_before_step(n, Side::Right)));
+  return 0.5 * (point_of(plan_->foot_before_step(n, Side::Left), Side::Left) +
+                point_of(plan_->foot_before_step(n, Side::Right), Side::Right));
 }
 
 Eigen::Vector2d ZmpReference::support_position(std::size_t i) const {
-  return position(plan_->foot_before_step(i, other((*plan_)[i].side)));
+  const Side support = other((*plan_)[i].side);
+  return point_of(plan_->foot_before_step(i, support), support);
 }
 
 Eigen::Vector2d ZmpReference::at(double t) const {

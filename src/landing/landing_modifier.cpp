@@ -10,9 +10,19 @@ namespace legmotion {
 
 OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
                               const ConvexPolygon& sole_polygon, double foot_margin) {
+  return resolve_overlap(support_sole, landing, sole_polygon, sole_polygon, foot_margin);
+}
+
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
+                              const ConvexPolygon& sole_polygon, double foot_margin, Side swing_side) {
+  return resolve_overlap(support_sole, landing, sole_polygon, sole_polygon, foot_margin, swing_side);
+}
+
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing, const ConvexPolygon& support_polygon,
+                              const ConvexPolygon& swing_polygon, double foot_margin) {
   OverlapResult result;
   result.landing = landing;
-  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, sole_polygon, foot_margin);
+  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, support_polygon, swing_polygon, foot_margin);
   const Eigen::Vector2d origin(landing.x, landing.y);
   if (!region.contains(origin)) return result;
 
@@ -29,11 +39,11 @@ OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
   return result;
 }
 
-OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
-                              const ConvexPolygon& sole_polygon, double foot_margin, Side swing_side) {
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing, const ConvexPolygon& support_polygon,
+                              const ConvexPolygon& swing_polygon, double foot_margin, Side swing_side) {
   OverlapResult result;
   result.landing = landing;
-  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, sole_polygon, foot_margin);
+  const ConvexPolygon region = forbidden_region(support_sole, landing.yaw, support_polygon, swing_polygon, foot_margin);
   const Eigen::Vector2d origin(landing.x, landing.y);
   if (!region.contains(origin)) return result;
   // The swing foot's own side of the support sole: +y of the support for a left swing foot.
@@ -52,7 +62,7 @@ OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
       best_normal = n;
     }
   }
-  if (!std::isfinite(best)) return resolve_overlap(support_sole, landing, sole_polygon, foot_margin);
+  if (!std::isfinite(best)) return resolve_overlap(support_sole, landing, support_polygon, swing_polygon, foot_margin);
   result.modified = true;
   result.translation = (std::max(best, 0.0) + kOverlapEpsilon) * best_normal;
   result.landing.x += result.translation.x();
@@ -71,11 +81,18 @@ Pose2 apply_relaxation_feedback(const Pose2& landing, double support_yaw,
 
 std::size_t resolve_plan_overlaps(FootstepPlan& plan, const ConvexPolygon& sole_polygon,
                                   double foot_margin) {
+  return resolve_plan_overlaps(plan, sole_polygon, sole_polygon, foot_margin);
+}
+
+std::size_t resolve_plan_overlaps(FootstepPlan& plan, const ConvexPolygon& left_sole, const ConvexPolygon& right_sole,
+                                  double foot_margin) {
+  const ConvexPolygon* soles[2] = {&left_sole, &right_sole};
   std::size_t modified = 0;
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const Footstep& step = plan[i];
     const Pose2 support = plan.foot_before_step(i, other(step.side));
-    const OverlapResult r = resolve_overlap(support, step.pose, sole_polygon, foot_margin);
+    const OverlapResult r =
+        resolve_overlap(support, step.pose, *soles[index(other(step.side))], *soles[index(step.side)], foot_margin);
     if (r.modified) {
       plan.set_landing(i, r.landing);
       ++modified;

@@ -6,11 +6,13 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/model.hpp>
+#include <pinocchio/math/rpy.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 namespace legmotion {
@@ -110,7 +112,14 @@ RobotModel::RobotModel(const RobotConfig& config) : impl_(new Impl), config_(con
     q_min_[k] = m.lowerPositionLimit[impl_->idx_q[k]];
     q_max_[k] = m.upperPositionLimit[impl_->idx_q[k]];
     v_max_[k] = m.velocityLimit[impl_->idx_v[k]];
-    const std::string f = "urdf";
+    std::string f = "urdf";
+    const auto ov = config_.joint_limits.find(joint_names_[k]);
+    if (ov != config_.joint_limits.end()) {
+      f = "joint_limits." + joint_names_[k];
+      if (!std::isnan(ov->second.lower)) q_min_[k] = ov->second.lower;
+      if (!std::isnan(ov->second.upper)) q_max_[k] = ov->second.upper;
+      if (!std::isnan(ov->second.velocity)) v_max_[k] = ov->second.velocity;
+    }
     if (!std::isfinite(q_min_[k]) || !std::isfinite(q_max_[k]) || q_min_[k] >= q_max_[k] || std::abs(q_min_[k]) > 1e3 ||
         std::abs(q_max_[k]) > 1e3)
       throw InvalidArgument(f, "joint '" + joint_names_[k] + "' has no finite position limits");
@@ -121,10 +130,42 @@ RobotModel::RobotModel(const RobotConfig& config) : impl_(new Impl), config_(con
   }
 
   for (int s = 0; s < 2; ++s) {
+    const std::string f = std::string("legs.") + side_names[s];
+    const SoleOffset& o = config_.sole_offsets[s];
+    if (!o.parent_link.empty()) {
+      // The sole frame the URDF lacks: link `parent` * (xyz, rpy), as a fixed joint would add it.
+      if (m.existFrame(config_.sole_frames[s]))
+        throw InvalidArgument(f + ".sole_frame", "'" + config_.sole_frames[s] +
+                                                     "' is already a frame of the URDF: drop sole_offset or choose a new name");
+      if (!m.existFrame(o.parent_link))
+        throw InvalidArgument(f + ".sole_offset.parent", "'" + o.parent_link + "' is not a link of the URDF");
+      const auto parent = m.getFrameId(o.parent_link);
+      const pin::Frame& pf = m.frames[parent];
+      const pin::SE3 offset(pin::rpy::rpyToMatrix(o.rpy), o.xyz);
+      m.addFrame(pin::Frame(config_.sole_frames[s], pf.parentJoint, parent, pf.placement * offset, pin::OP_FRAME));
+    }
     if (!m.existFrame(config_.sole_frames[s]))
-      throw InvalidArgument(std::string("legs.") + side_names[s] + ".sole_frame",
-                            "'" + config_.sole_frames[s] + "' is not a frame of the URDF");
+      throw InvalidArgument(f + ".sole_frame", "'" + config_.sole_frames[s] +
+                                                   "' is not a frame of the URDF (give legs." + side_names[s] +
+                                                   ".sole_offset to add it)");
     impl_->sole_frame[s] = m.getFrameId(config_.sole_frames[s]);
+  }
+  // Each sole moves with the six joints of its own leg, and with no joint of the other leg.
+  for (int s = 0; s < 2; ++s) {
+    const auto& support = m.supports[m.frames[impl_->sole_frame[s]].parentJoint];
+    for (int other_leg = 0; other_leg < 2; ++other_leg) {
+      for (std::size_t k = 0; k < config_.leg_joints[other_leg].size(); ++k) {
+        const auto jid = m.getJointId(config_.leg_joints[other_leg][k]);
+        const bool moves = std::find(support.begin(), support.end(), jid) != support.end();
+        const std::string f = std::string("legs.") + side_names[other_leg] + ".joints";
+        if (other_leg == s && !moves)
+          throw InvalidArgument(f, "joint '" + config_.leg_joints[s][k] + "' does not move the " + side_names[s] +
+                                       " sole frame '" + config_.sole_frames[s] + "'");
+        if (other_leg != s && moves)
+          throw InvalidArgument(f, "joint '" + config_.leg_joints[other_leg][k] + "' moves the " + side_names[s] +
+                                       " sole frame '" + config_.sole_frames[s] + "' (legs or sole frames mixed up?)");
+      }
+    }
   }
   for (std::size_t i = 0; i < config_.collision_spheres.size(); ++i) {
     const auto& c = config_.collision_spheres[i];
@@ -135,17 +176,44 @@ RobotModel::RobotModel(const RobotConfig& config) : impl_(new Impl), config_(con
     const pin::SE3 placement = pf.placement * pin::SE3(Eigen::Matrix3d::Identity(), c.center);
     impl_->sphere_frames.push_back(
         m.addFrame(pin::Frame("legmotion_sphere_" + c.name, pf.parentJoint, parent, placement, pin::OP_FRAME)));
-  }
-  for (const auto& p : config_.collision_pairs) {
-    int a = -1, b = -1;
-    for (std::size_t i = 0; i < config_.collision_spheres.size(); ++i) {
-      if (config_.collision_spheres[i].name == p.first) a = static_cast<int>(i);
-      if (config_.collision_spheres[i].name == p.second) b = static_cast<int>(i);
+    // The leg the sphere moves with: the one with a joint that moves its link (-1: neither).
+    const auto& support = m.supports[pf.parentJoint];
+    int leg = -1;
+    for (int s = 0; s < 2; ++s) {
+      for (const auto& j : config_.leg_joints[s]) {
+        if (std::find(support.begin(), support.end(), m.getJointId(j)) != support.end()) leg = s;
+      }
     }
+    sphere_legs_.push_back(leg);
+  }
+  for (std::size_t i = 0; i < config_.collision_pairs.size(); ++i) {
+    const auto& p = config_.collision_pairs[i];
+    int a = -1, b = -1;
+    for (std::size_t k = 0; k < config_.collision_spheres.size(); ++k) {
+      if (config_.collision_spheres[k].name == p.first) a = static_cast<int>(k);
+      if (config_.collision_spheres[k].name == p.second) b = static_cast<int>(k);
+    }
+    const std::string f = "collision_pairs[" + std::to_string(i) + "]";
+    if (sphere_legs_[a] == sphere_legs_[b])
+      throw InvalidArgument(f, "'" + p.first + "' and '" + p.second + "' " +
+                                   (sphere_legs_[a] < 0 ? std::string("move with neither leg")
+                                                        : std::string("are both on the ") + side_names[sphere_legs_[a]] +
+                                                              " leg") +
+                                   ": a pair must hold one sphere of each leg (or one leg and the body)");
     pairs_.emplace_back(a, b);
   }
   impl_->data = pin::Data(m);
   impl_->q_pin = pin::neutral(m);
+  // Swapped legs: in half-sitting the left sole must be on the waist's left (+y).
+  {
+    const Vector12 hs = config_.half_sitting;
+    const double yl = sole_in_waist(hs, Side::Left).translation().y();
+    const double yr = sole_in_waist(hs, Side::Right).translation().y();
+    if (!(yl > yr))
+      throw InvalidArgument("legs", "the left sole frame is not to the left of the right one in half-sitting (y " +
+                                        std::to_string(yl) + " <= " + std::to_string(yr) +
+                                        " in the root frame): legs.left and legs.right swapped?");
+  }
   impl_->J_support.setZero(6, m.nv);
   impl_->J_frame.setZero(6, m.nv);
   mass_ = 0.0;

@@ -162,8 +162,13 @@ Eigen::Vector2d outside_direction(Side support_side, const Pose2& support_sole) 
 
 ConvexPolygon forbidden_region(const Pose2& support_sole, double swing_yaw,
                                const ConvexPolygon& sole_polygon, double margin) {
-  const ConvexPolygon support = sole_polygon.grown(margin).transformed(support_sole);
-  const ConvexPolygon swing = sole_polygon.transformed(Pose2{0.0, 0.0, swing_yaw}).inverted();
+  return forbidden_region(support_sole, swing_yaw, sole_polygon, sole_polygon, margin);
+}
+
+ConvexPolygon forbidden_region(const Pose2& support_sole, double swing_yaw, const ConvexPolygon& support_polygon,
+                               const ConvexPolygon& swing_polygon, double margin) {
+  const ConvexPolygon support = support_polygon.grown(margin).transformed(support_sole);
+  const ConvexPolygon swing = swing_polygon.transformed(Pose2{0.0, 0.0, swing_yaw}).inverted();
   return minkowski_sum(support, swing);
 }
 

@@ -34,9 +34,13 @@ void SwingSettings::validate() const {
 }
 
 SwingTrajectory::SwingTrajectory(const ConvexPolygon& sole_polygon, const SwingSettings& settings)
-    : sole_(sole_polygon), settings_(settings) {
+    : SwingTrajectory(sole_polygon, sole_polygon, settings) {}
+
+SwingTrajectory::SwingTrajectory(const ConvexPolygon& left_sole, const ConvexPolygon& right_sole,
+                                 const SwingSettings& settings)
+    : soles_{left_sole, right_sole}, settings_(settings) {
   settings_.validate();
-  if (sole_.size() < 3) throw InvalidArgument("sole_polygon", "needs at least 3 vertices");
+  if (soles_[0].size() < 3 || soles_[1].size() < 3) throw InvalidArgument("sole_polygon", "needs at least 3 vertices");
 }
 
 void SwingTrajectory::start(Side swing_side, const Pose2& support, const Pose2& start,
@@ -70,7 +74,8 @@ void SwingTrajectory::start(Side swing_side, const Pose2& support, const Pose2& 
 
   half_line_origin_ = Eigen::Vector2d(support.x, support.y);
   half_line_direction_ = outside_direction(other(swing_side), support);
-  region_ = legmotion::forbidden_region(support_, landing_.yaw, sole_, settings_.foot_margin);
+  region_ = legmotion::forbidden_region(support_, landing_.yaw, soles_[index(other(swing_side_))],
+                                        soles_[index(swing_side_)], settings_.foot_margin);
   plan_paths();
 
   reference_ = SwingReference{};
@@ -86,7 +91,8 @@ bool SwingTrajectory::set_landing(const Pose2& landing) {
 bool SwingTrajectory::correct_landing(const Pose2& landing) {
   if (!active_ || !finite_pose(landing)) return false;
   if (landing.yaw != landing_.yaw)
-    region_ = legmotion::forbidden_region(support_, landing.yaw, sole_, settings_.foot_margin);
+    region_ = legmotion::forbidden_region(support_, landing.yaw, soles_[index(other(swing_side_))],
+                                          soles_[index(swing_side_)], settings_.foot_margin);
   landing_ = landing;
   yaw_goal_ = nearest_equivalent(landing.yaw, yaw_.x);
   plan_paths();

@@ -156,7 +156,8 @@ def test_walk_invariants(runs, name):
         assert math.hypot(M.translation[0] - r["x"], M.translation[1] - r["y"]) < 1e-3
         assert abs(M.translation[2]) < 1e-3
         other = "left" if side == "right" else "right"
-        gap = sat_gap(poly_world(robot["sole_polygon"], M), poly_world(robot["sole_polygon"], soles[other][k]))
+        polys = robot.get("sole_polygons") or {"left": robot["sole_polygon"], "right": robot["sole_polygon"]}
+        gap = sat_gap(poly_world(polys[side], M), poly_world(polys[other], soles[other][k]))
         assert gap > 0.0, f"step {fp['step']} overlaps the other sole"
         moved = math.hypot(fp["given"]["x"] - r["x"], fp["given"]["y"] - r["y"]) > 1e-6
         assert moved == bool(fp["modified_by"])

@@ -43,10 +43,11 @@ class CogGenerator {
   /// plan: owned by the caller, who may change landing poses and append footsteps at any cycle
   /// (then call notify_plan_changed()). initial_com: COG at t = 0, at rest; its z must equal
   /// settings.com_height. waist_offset: waist minus COG in the initial posture, in the frame of
-  /// initial_waist_yaw [rad]. Throws InvalidArgument naming the bad argument or setting.
+  /// initial_waist_yaw [rad]. zmp_points: each foot's ZMP point in its sole frame
+  /// (ZmpReference). Throws InvalidArgument naming the bad argument or setting.
   CogGenerator(const FootstepPlan* plan, const CogSettings& settings,
                const Eigen::Vector3d& initial_com, const Eigen::Vector3d& waist_offset,
-               double initial_waist_yaw);
+               double initial_waist_yaw, const ZmpPoints& zmp_points = {});
 
   /// Refreshes the whole preview window from the plan (O(N), allocation-free).
   void notify_plan_changed();

@@ -44,6 +44,13 @@ constexpr double kCrossingCosine = 0.5;
 OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing,
                               const ConvexPolygon& sole_polygon, double foot_margin, Side swing_side);
 
+/// The same two, each foot with its own outline: `support_polygon` in the support sole frame,
+/// `swing_polygon` in the swing (landing) sole frame (RobotConfig::sole_polygon_of).
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing, const ConvexPolygon& support_polygon,
+                              const ConvexPolygon& swing_polygon, double foot_margin);
+OverlapResult resolve_overlap(const Pose2& support_sole, const Pose2& landing, const ConvexPolygon& support_polygon,
+                              const ConvexPolygon& swing_polygon, double foot_margin, Side swing_side);
+
 Pose2 apply_relaxation_feedback(const Pose2& landing, double support_yaw,
                                 const Eigen::Vector2d& e_xy, double dt);
 
@@ -51,6 +58,9 @@ Pose2 apply_relaxation_feedback(const Pose2& landing, double support_yaw,
 /// at that step (the other foot once the previous steps have landed, modifications included)
 /// and moved if needed. Returns the number of modified footsteps.
 std::size_t resolve_plan_overlaps(FootstepPlan& plan, const ConvexPolygon& sole_polygon,
+                                  double foot_margin);
+/// The same with per-foot outlines ([0] left, [1] right sole frame).
+std::size_t resolve_plan_overlaps(FootstepPlan& plan, const ConvexPolygon& left_sole, const ConvexPolygon& right_sole,
                                   double foot_margin);
 
 }  // namespace legmotion

@@ -15,7 +15,8 @@ namespace legmotion {
 /// Queries reuse one preallocated Pinocchio data: a RobotModel serves one thread at a time.
 class RobotModel {
  public:
-  /// Loads the URDF and checks the config against it; throws InvalidArgument naming the field.
+  /// Loads the URDF, adds the config's sole frames (sole_offsets) and applies its joint limit
+  /// overrides, and checks the config against it; throws InvalidArgument naming the field.
   explicit RobotModel(const RobotConfig& config);
   ~RobotModel();
   RobotModel(RobotModel&&) noexcept;
@@ -28,6 +29,8 @@ class RobotModel {
   /// Sphere index pairs of the collision pairs, in config order.
   const std::vector<std::pair<int, int>>& collision_pairs() const { return pairs_; }
   const std::vector<std::string>& joint_names() const { return joint_names_; }
+  /// The leg sphere i moves with: index(Side) of its leg, or -1 for neither (the body).
+  int sphere_leg(int i) const { return sphere_legs_[static_cast<std::size_t>(i)]; }
 
   const Vector12& lower_limits() const { return q_min_; }
   const Vector12& upper_limits() const { return q_max_; }
@@ -47,6 +50,7 @@ class RobotModel {
   std::unique_ptr<Impl> impl_;
   RobotConfig config_;
   std::vector<std::pair<int, int>> pairs_;
+  std::vector<int> sphere_legs_;
   std::vector<std::string> joint_names_;
   Vector12 q_min_, q_max_, v_max_;
   double mass_ = 0.0;

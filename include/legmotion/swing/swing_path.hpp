@@ -69,5 +69,9 @@ Eigen::Vector2d outside_direction(Side support_side, const Pose2& support_sole);
 /// inverted swing sole rotated to `swing_yaw`. `sole_polygon` is in the sole frame.
 ConvexPolygon forbidden_region(const Pose2& support_sole, double swing_yaw,
                                const ConvexPolygon& sole_polygon, double margin);
+/// The same with each foot's own outline: `support_polygon` in the support sole frame,
+/// `swing_polygon` in the swing sole frame.
+ConvexPolygon forbidden_region(const Pose2& support_sole, double swing_yaw, const ConvexPolygon& support_polygon,
+                               const ConvexPolygon& swing_polygon, double margin);
 
 }  // namespace legmotion

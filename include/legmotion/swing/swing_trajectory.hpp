@@ -66,6 +66,9 @@ class SwingTrajectory {
   /// `sole_polygon` is the sole outline in the sole frame (both feet share it). Validates the
   /// settings.
   SwingTrajectory(const ConvexPolygon& sole_polygon, const SwingSettings& settings = {});
+  /// Each foot with its own outline (RobotConfig::sole_polygon_of), each in its own sole frame.
+  SwingTrajectory(const ConvexPolygon& left_sole, const ConvexPolygon& right_sole,
+                  const SwingSettings& settings = {});
 
   /// Starts a swing: the swing sole lifts off from `start` (its current world pose, on the
   /// ground), around the support sole `support` (world), toward `landing`, lasting `duration` [s]
@@ -98,7 +101,8 @@ class SwingTrajectory {
 
   const SwingReference& reference() const { return reference_; }
   const SwingSettings& settings() const { return settings_; }
-  const ConvexPolygon& sole_polygon() const { return sole_; }
+  const ConvexPolygon& sole_polygon() const { return soles_[0]; }
+  const ConvexPolygon& sole_polygon(Side s) const { return soles_[index(s)]; }
   Side swing_side() const { return swing_side_; }
   const Pose2& support() const { return support_; }
   const Pose2& landing() const { return landing_; }
@@ -125,7 +129,7 @@ class SwingTrajectory {
  private:
   void plan_paths();
 
-  ConvexPolygon sole_;
+  ConvexPolygon soles_[2];  // [0] left, [1] right
   SwingSettings settings_;
   Side swing_side_ = Side::Right;
   Pose2 support_;

@@ -181,3 +181,38 @@ TEST(ZmpReference, RejectsANullPlan) {
     EXPECT_EQ(e.field(), "plan");
   }
 }
+
+// Each foot's ZMP point (in its sole frame, e.g. its sole polygon's centroid) moves the planned
+// ZMP by R(yaw) z_side from the sole pose: single supports stand on it, the stances are the
+// midpoints of the two feet's points; footstep poses themselves are unchanged.
+TEST(ZmpReference, StandsOnEachFootsZmpPoint) {
+  const FootstepPlan plan = walking_plan(5, 0.2, 0.3);
+  ZmpPoints points;
+  points.point[index(Side::Left)] = Eigen::Vector2d(0.032, 0.0075);
+  points.point[index(Side::Right)] = Eigen::Vector2d(0.032, -0.0075);
+  const ZmpReference plain(&plan), zmp(&plan, points);
+  auto moved = [&](const Pose2& p, Side s) {
+    const Eigen::Vector2d& z = points.point[index(s)];
+    return Eigen::Vector2d(p.x + std::cos(p.yaw) * z.x() - std::sin(p.yaw) * z.y(),
+                           p.y + std::sin(p.yaw) * z.x() + std::cos(p.yaw) * z.y());
+  };
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const Side sup = other(plan[i].side);
+    const Eigen::Vector2d expect = moved(plan.foot_before_step(i, sup), sup);
+    EXPECT_LT((zmp.support_position(i) - expect).norm(), 1e-15);
+    const double t_mid = plan.landing_time(i) - 0.5 * plan[i].single_support;
+    EXPECT_LT((zmp.at(t_mid) - expect).norm(), 1e-15);
+    EXPECT_GT((plain.at(t_mid) - expect).norm(), 0.03);
+  }
+  const Eigen::Vector2d c0 =
+      0.5 * (moved(plan.start(Side::Left), Side::Left) + moved(plan.start(Side::Right), Side::Right));
+  EXPECT_LT((zmp.start_center() - c0).norm(), 1e-15);
+  EXPECT_LT((zmp.at(0.0) - c0).norm(), 1e-15);
+  const std::size_t n = plan.size();
+  const Eigen::Vector2d cf = 0.5 * (moved(plan.foot_before_step(n, Side::Left), Side::Left) +
+                                    moved(plan.foot_before_step(n, Side::Right), Side::Right));
+  EXPECT_LT((zmp.final_center() - cf).norm(), 1e-15);
+  ZmpPoints bad;
+  bad.point[0].x() = std::nan("");
+  EXPECT_THROW(ZmpReference(&plan, bad), InvalidArgument);
+}

@@ -169,6 +169,57 @@ TEST(RobotModel, InvalidConfigsNameTheField) {
   expect_field([](RobotConfig& c) { c.locked_joints["ARM_J0"] = 0.1; }, "locked_joints.ARM_J0");
 }
 
+// Issue 11 item 5 and issue 12: configs that cannot work are refused with their field.
+TEST(RobotModel, ConfigsThatCannotWorkAreRefused) {
+  expect_field([](RobotConfig& c) { c.collision_pairs.clear(); }, "collision_pairs");
+  expect_field([](RobotConfig& c) { c.collision_spheres.clear(); c.collision_pairs.clear(); }, "collision_spheres");
+  expect_field([](RobotConfig& c) { c.collision_pairs[4] = {"l_shank_0", "l_foot_toe"}; }, "collision_pairs[4]");
+  expect_field([](RobotConfig& c) {
+    std::swap(c.leg_joints[0], c.leg_joints[1]);
+    std::swap(c.sole_frames[0], c.sole_frames[1]);
+  }, "legs");
+  expect_field([](RobotConfig& c) { std::swap(c.sole_frames[0], c.sole_frames[1]); }, "legs.left.joints");
+  expect_field([](RobotConfig& c) { c.locked_joints["LLEG_KNEE"] = 0.3; }, "locked_joints.LLEG_KNEE");
+  expect_field([](RobotConfig& c) { c.sole_polygon.insert(c.sole_polygon.begin() + 1, Eigen::Vector2d(0.0, 0.0)); },
+               "sole_polygon[1]");
+  expect_field([](RobotConfig& c) { c.sole_polygons[1] = {{0.1, 0.0}, {-0.08, 0.06}, {0.03, -0.09}, {0.03, 0.09}, {-0.08, -0.06}}; },
+               "sole_polygon.right");
+  expect_field([](RobotConfig& c) { c.joint_limits["ARM_J0"].velocity = 1.0; }, "joint_limits.ARM_J0");
+  expect_field([](RobotConfig& c) { c.joint_limits["LLEG_KNEE"].velocity = -1.0; }, "joint_limits.LLEG_KNEE.velocity");
+  expect_field([](RobotConfig& c) { c.joint_limits["LLEG_KNEE"].lower = 1.0; }, "half_sitting_deg.LLEG_KNEE");
+  expect_field([](RobotConfig& c) { c.zmp_point = ZmpPoint::Custom; c.zmp_points[0] = {0.3, 0.0}; }, "zmp_point.left");
+  expect_field([](RobotConfig& c) { c.sole_offsets[0].parent_link = "LLEG_LINK5"; }, "legs.left.sole_frame");
+  expect_field([](RobotConfig& c) {
+    c.sole_frames[0] = "l_sole_new";
+    c.sole_offsets[0].parent_link = "LLEG_LINK9";
+  }, "legs.left.sole_offset.parent");
+}
+
+// A sole frame added by offset is the URDF's sole frame when the offset is that fixed joint's.
+TEST(RobotModel, SoleFrameByOffsetEqualsTheUrdfFrame) {
+  RobotConfig c = testing::hrp2like_config();
+  const char* parents[2] = {"LLEG_LINK5", "RLEG_LINK5"};
+  for (int s = 0; s < 2; ++s) {
+    c.sole_frames[s] += "_by_offset";
+    c.sole_offsets[s].parent_link = parents[s];
+    c.sole_offsets[s].xyz = Eigen::Vector3d(0.0, 0.0, -0.105);  // hrp2like.urdf's r_sole_joint
+  }
+  c.joint_limits["RLEG_KNEE"].velocity = 1.5;
+  const RobotModel m(c);
+  EXPECT_EQ(m.velocity_limits()[3], 1.5);
+  EXPECT_EQ(m.velocity_limits()[9], hrp2like().velocity_limits()[9]);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Vector12 q;
+    for (int k = 0; k < kLegDofs; ++k)
+      q[k] = m.lower_limits()[k] + u(rng) * (m.upper_limits()[k] - m.lower_limits()[k]);
+    for (Side s : {Side::Left, Side::Right}) {
+      EXPECT_LT((m.sole_in_waist(q, s).matrix() - hrp2like().sole_in_waist(q, s).matrix()).norm(), 1e-12);
+    }
+  }
+}
+
 // ---- the per-cycle path does not touch the heap
 
 TEST(RobotModel, ComputeDoesNotAllocate) {

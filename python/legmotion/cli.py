@@ -68,6 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
+    add_sweep_parser(sub)
     return parser
 
 
@@ -165,6 +167,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _run(args)
     if args.command == "simulate":
         return _simulate(args)
+    if args.command == "sweep":
+        from legmotion.sweep.command import main as sweep_main
+        return sweep_main(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

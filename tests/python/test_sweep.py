@@ -1,0 +1,332 @@
+"""Sweeps (issue 21): spec refusals with field paths, each point equal to `legmotion run`, the
+local engine against a two-worker Ray cluster (inside a loopback-only network namespace), a
+crashing point, a point over its cycle budget or its wall-time limit, resume after an
+interruption, and the planners' map."""
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import legmotion
+
+pytest.importorskip("pyarrow")
+
+from legmotion.sweep import SteppingMap, SweepSpecError, landing_outcome, parse_sweep_spec, run_sweep  # noqa: E402
+from legmotion.sweep.point import PointRunner  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+BASE = REPO / "scenarios" / "sweeps" / "left_step.yaml"
+HAVE_GENERATOR = hasattr(legmotion, "PatternGenerator")
+pytestmark = pytest.mark.skipif(not HAVE_GENERATOR, reason="the compiled generator is not built")
+
+SMALL = {
+    "name": "small",
+    "base": str(BASE),
+    "grid": {"landing_yaw_deg": [0, 30], "landing_x": [0.0, 0.2], "landing_y": [0.0, 0.19]},
+    "run": {"batch": 3},
+}
+COMPARED = None  # every column but wall time
+
+
+def _spec(data=SMALL, **changes):
+    d = json.loads(json.dumps(data))
+    d.update(changes)
+    return parse_sweep_spec(d, str(REPO))
+
+
+def _rows(tbl):
+    d = tbl.to_pydict()
+    cols = [c for c in d if c != "wall_time_s"]
+    return [tuple(d[c][k] for c in cols) for k in range(tbl.num_rows)]
+
+
+def _same_rows(a, b):
+    ra, rb = _rows(a), _rows(b)
+    assert len(ra) == len(rb)
+    for x, y in zip(ra, rb):
+        assert len(x) == len(y)
+        for u, v in zip(x, y):
+            assert u == v or (isinstance(u, float) and math.isnan(u) and math.isnan(v)), (x, y)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The small sweep on the local engine with two workers."""
+    out = tmp_path_factory.mktemp("sweep") / "local"
+    result = run_sweep(_spec(), str(out), workers=2)
+    return out, result
+
+
+def _write(path: Path, data) -> Path:
+    import yaml
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+# ---------------------------------------------------------------------------------------------
+# Specs
+
+
+@pytest.mark.parametrize("changes, path", [
+    ({"grid": {"landing_x": {"from": 0.0, "to": 0.1, "step": 0.0}}}, "grid.landing_x.step"),
+    ({"grid": {"landing_x": {"from": 0.3, "to": 0.1, "step": 0.1}}}, "grid.landing_x.to"),
+    ({"grid": {"landing_z": [0.1]}}, "grid.landing_z"),
+    ({"grid": {"single_support": [0.7, -0.1]}}, "grid.single_support[1]"),
+    ({"grid": {"landing_x": []}}, "grid.landing_x"),
+    ({"grid": {"landing_x": [0.1, "a"]}}, "grid.landing_x[1]"),
+    ({"grid": {"push_force": [10.0]}}, "grid.push_force"),
+    ({"grid": {"robot": ["no_such_robot"]}}, "grid.robot[0]"),
+    ({"random": {"samples": 3, "ranges": {"landing_x": {"low": 0.0, "high": 0.1}}}}, "grid"),
+    ({"grid": None, "random": {"samples": 0, "ranges": {"landing_x": [0.1]}}}, "random.samples"),
+    ({"grid": None, "random": {"samples": 3, "ranges": {"landing_x": {"low": 0.2, "high": 0.1}}}},
+     "random.ranges.landing_x.high"),
+    ({"step": 3}, "step"),
+    ({"run": {"batch": 0}}, "run.batch"),
+    ({"run": {"cycle_budget": 1.5}}, "run.cycle_budget"),
+    ({"run": {"timeout": 3}}, "run.timeout"),
+    ({"colour": "red"}, "colour"),
+    ({"base": {"robot": "hrp2like", "footsteps": [{"side": "up", "x": 0.1}]}}, "base.footsteps[0].side"),
+    ({"base": str(REPO / "no_such_file.yaml")}, "base"),
+])
+def test_bad_specs_are_refused_with_the_field_path(changes, path):
+    d = json.loads(json.dumps(SMALL))
+    d.update(changes)
+    d = {k: v for k, v in d.items() if v is not None}
+    with pytest.raises(SweepSpecError) as e:
+        parse_sweep_spec(d, str(REPO))
+    assert str(e.value).startswith(f"{path}: "), str(e.value)
+
+
+def test_the_command_refuses_a_bad_spec_in_one_line(tmp_path):
+    spec = _write(tmp_path / "bad.yaml", {"base": str(BASE), "grid": {"landing_x": {"from": 0, "to": 1}}})
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "legmotion.cli", "sweep", str(spec), "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "grid.landing_x.step: missing (required)"
+    assert not out.exists()
+
+
+def test_grid_and_random_points_are_fixed_by_the_spec():
+    g = _spec()
+    assert len(g) == 8
+    assert g.point(5) == {"landing_yaw_deg": 30.0, "landing_x": 0.0, "landing_y": 0.19}
+    assert _spec(grid={"landing_x": {"from": -0.3, "to": 0.5, "step": 0.01}}).columns()["landing_x"][-1] == 0.5
+    r1 = _spec(grid=None, random={"samples": 5, "seed": 3, "ranges": {"landing_x": {"low": 0, "high": 0.2},
+                                                                      "robot": ["hrp2like"]}})
+    r2 = _spec(grid=None, random={"samples": 5, "seed": 3, "ranges": {"landing_x": {"low": 0, "high": 0.2},
+                                                                      "robot": ["hrp2like"]}})
+    assert [r1.point(i) for i in range(5)] == [r2.point(i) for i in range(5)]
+    assert all(0.0 <= r1.point(i)["landing_x"] <= 0.2 for i in range(5))
+
+
+# ---------------------------------------------------------------------------------------------
+# Points equal legmotion run
+
+
+def test_each_point_equals_legmotion_run(tmp_path, reference):
+    from legmotion.run import run_scenario
+    from legmotion.scenario import parse_scenario
+    _, result = reference
+    spec = _spec()
+    runner = PointRunner(spec)
+    tbl = result.table.to_pydict()
+    for i in (0, 3, 5, 6):
+        mapping = runner.scenario_mapping(i)
+        if i == 3:  # through the command line, from a file
+            import yaml
+            path = tmp_path / f"point{i}.yaml"
+            path.write_text(yaml.safe_dump(mapping))
+            r = subprocess.run([sys.executable, "-m", "legmotion.cli", "run", str(path), "--out",
+                                str(tmp_path / f"run{i}"), "--quiet", "--no-figures"],
+                               capture_output=True, text=True, timeout=300)
+            report = json.loads((tmp_path / f"run{i}" / "report.json").read_text())
+            assert r.returncode == (0 if report["success"] else 1)
+        else:
+            res = run_scenario(parse_scenario(mapping, base_dir=spec.base_dir), str(tmp_path / f"run{i}"),
+                               progress=False, figures=False)
+            report = res.report
+        fps = json.loads((tmp_path / f"run{i}" / "footprints.json").read_text())
+        assert tbl["success"][i] == report["success"], i
+        assert tbl["failure"][i] == (report["failure"] or ""), i
+        assert tbl["steps_completed"][i] == report["steps_completed"]
+        fp = fps[spec.step]
+        assert tbl["modified_by"][i] == "+".join(fp["modified_by"]), i
+        stand = (0.0, -0.095)  # the standing right sole of the base scenario
+        assert tbl["realized_x"][i] == pytest.approx(fp["realized"]["x"] - stand[0], abs=1e-9)
+        assert tbl["realized_y"][i] == pytest.approx(fp["realized"]["y"] - stand[1], abs=1e-9)
+        assert tbl["realized_yaw_deg"][i] == pytest.approx(fp["realized"]["yaw_deg"], abs=1e-9)
+        assert tbl["min_distance"][i] == pytest.approx(report["metrics"]["min_distance"], abs=1e-12)
+
+
+def test_the_table_holds_every_point_with_its_results(reference):
+    out, result = reference
+    assert result["status"] == "complete"
+    t = result.table.to_pydict()
+    assert t["point"] == list(range(8))
+    assert set(t["outcome"]) <= {"success", "failed"}
+    assert t["given_x"] == t["landing_x"] and t["given_y"] == t["landing_y"]
+    assert t["given_yaw_deg"] == t["landing_yaw_deg"]
+    # landing on the standing sole (y = 0) is moved off it
+    assert all(m for m, y in zip(t["modified_by"], t["landing_y"]) if y == 0.0)
+    assert all(c == 240 for c in t["cycles"])
+    assert all(math.isfinite(z) for z in t["zmp_margin"])
+    assert (out / "map.npz").exists()
+    assert sorted(os.listdir(out / "figures")) == ["map.png"]
+    assert not (out / "parts").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# Engines
+
+
+def _ray_available():
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        return False
+    return shutil.which("unshare") is not None and shutil.which("ip") is not None
+
+
+@pytest.mark.skipif(not _ray_available(), reason="needs ray (the [sweep] extra) and unshare")
+def test_a_ray_cluster_of_two_workers_gives_the_same_table(tmp_path, reference):
+    ref_out, ref = reference
+    spec = _write(tmp_path / "small.yaml", SMALL)
+    out = tmp_path / "ray"
+    bindir = os.path.dirname(sys.executable)
+    ray = os.path.join(bindir, "ray")
+    temp = f"/tmp/lm-ray-{os.getpid()}"
+    # A network namespace with only the loopback interface: Ray binds 127.0.0.1 there and
+    # nothing leaves the machine. The cluster is started here and stopped at the end.
+    script = (f"set -e; ip link set lo up; "
+              f"{ray} start --head --num-cpus 2 --port 6379 --disable-usage-stats "
+              f"--include-dashboard=false --temp-dir {temp} >/dev/null; "
+              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q || rc=$?; "
+              f"{ray} stop --force >/dev/null 2>&1 || true; exit $rc")
+    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PATH=bindir + os.pathsep + os.environ["PATH"])
+    r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,
+                       timeout=300, env=env)
+    shutil.rmtree(temp, ignore_errors=True)
+    if r.returncode != 0 and "unshare" in r.stderr and "Operation not permitted" in r.stderr:
+        pytest.skip("unshare --net is not permitted here")
+    assert r.returncode == 0, r.stderr[-3000:]
+    from legmotion.sweep.table import read_table
+    _same_rows(read_table(str(out)), ref.table)
+    doc = json.loads((out / "sweep.json").read_text())
+    assert doc["engine"] == "ray" and doc["run"]["workers"] == 2
+
+
+class CrashingRunner(PointRunner):
+    """Kills its own process on point 2 (as a crash in the C++ core would)."""
+
+    def run(self, i):
+        if i == 2:
+            os.abort()
+        return super().run(i)
+
+
+class HangingRunner(PointRunner):
+    def run(self, i):
+        if i == 1:
+            time.sleep(3600)
+        return super().run(i)
+
+
+def test_a_crashing_point_is_recorded_and_the_sweep_goes_on(tmp_path, reference):
+    _, ref = reference
+    result = run_sweep(_spec(), str(tmp_path / "crash"), workers=2, runner=f"{__name__}:CrashingRunner")
+    t = result.table.to_pydict()
+    assert t["point"] == list(range(8))
+    assert t["outcome"][2] == "crashed" and not t["success"][2]
+    assert t["failure"][2] == "the worker process died while running this point"
+    assert result["run"]["restarts"] >= 1
+    r = ref.table.to_pydict()
+    for i in range(8):
+        if i != 2:
+            assert t["outcome"][i] == r["outcome"][i] and t["realized_x"][i] == r["realized_x"][i]
+
+
+def test_a_point_over_its_time_or_cycle_budget_is_recorded(tmp_path):
+    spec = _spec(run={"batch": 4, "timeout_s": 2.0})
+    result = run_sweep(spec, str(tmp_path / "hang"), workers=1, runner=f"{__name__}:HangingRunner",
+                       figures=False)
+    t = result.table.to_pydict()
+    assert t["outcome"][1] == "timeout"
+    assert t["outcome"].count("timeout") == 1 and len(t["point"]) == 8
+    budget = run_sweep(_spec(run={"cycle_budget": 50}, grid={"landing_x": [0.1]}), str(tmp_path / "budget"),
+                       workers=1, figures=False).table.to_pydict()
+    assert budget["outcome"] == ["cycle_budget"] and budget["cycles"] == [50]
+    assert budget["failure"][0].startswith("exceeded its cycle budget of 50 cycles")
+
+
+class SlowRunner(PointRunner):
+    def run(self, i):
+        time.sleep(0.4)
+        return super().run(i)
+
+
+def test_an_interrupted_sweep_resumes_from_what_was_written(tmp_path, reference):
+    _, ref = reference
+    spec = _write(tmp_path / "small.yaml", dict(SMALL, run={"batch": 1}))
+    out = tmp_path / "resumed"
+    first = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+             f"from legmotion.sweep import load_sweep_spec, run_sweep; "
+             f"run_sweep(load_sweep_spec({str(spec)!r}), {str(out)!r}, workers=1, "
+             f"runner='test_sweep:SlowRunner', figures=False)")
+    env = dict(os.environ, LEGMOTION_SWEEP_FLUSH_ROWS="1")
+    p = subprocess.Popen([sys.executable, "-c", first], env=env, start_new_session=True)
+
+    def parts():
+        return list((out / "parts").glob("part-*.parquet")) if (out / "parts").exists() else []
+    try:
+        deadline = time.monotonic() + 120
+        while not parts():
+            assert time.monotonic() < deadline and p.poll() is None
+            time.sleep(0.05)
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)  # the sweep and its worker, mid-sweep
+        p.wait()
+    cmd = [sys.executable, "-m", "legmotion.cli", "sweep", str(spec), "--out", str(out), "-j", "1",
+           "-q", "--no-figures"]
+    assert not (out / "points.parquet").exists()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((out / "sweep.json").read_text())
+    assert doc["status"] == "complete" and 1 <= doc["resumed_with_points_done"] < 8
+    from legmotion.sweep.table import read_table
+    _same_rows(read_table(str(out)), ref.table)
+    # another spec in the same folder is refused
+    other = _write(tmp_path / "other.yaml", dict(SMALL, grid={"landing_x": [0.1]}))
+    r = subprocess.run(cmd[:4] + [str(other)] + cmd[5:], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.startswith("--out: ")
+
+
+# ---------------------------------------------------------------------------------------------
+# The map for planners
+
+
+def test_the_map_answers_from_its_cells_or_by_running_the_point(reference):
+    out, result = reference
+    m = SteppingMap.load(str(out))
+    t = result.table.to_pydict()
+    i = 6  # yaw 30, x 0.2, y 0.0: moved off the standing sole
+    a = m.query(0.2, 0.0, 30.0)
+    assert a.source == "map" and a.success == t["success"][i]
+    assert a.realized == pytest.approx((t["realized_x"][i], t["realized_y"][i], t["realized_yaw_deg"][i]), abs=1e-6)
+    assert "+".join(a.modified_by) == t["modified_by"][i]
+    ran = m.query(0.2, 0.0, 30.0, run="always")
+    assert ran.source == "run" and ran.realized == pytest.approx(a.realized, abs=1e-6)
+    off = m.query(0.21, 0.19, 0.0)
+    assert off.source == "run" and off.given == pytest.approx((0.21, 0.19, 0.0), abs=1e-12)
+    near = m.query(0.21, 0.19, 0.0, run="never")
+    assert near.source == "map" and near.cell == {"landing_yaw_deg": 0.0, "landing_x": 0.2, "landing_y": 0.19}
+    direct = landing_outcome(str(BASE), 0.2, 0.0, 30.0)
+    assert direct.realized == pytest.approx(ran.realized, abs=1e-12)
+    assert m.meta["standing_side"] == "right" and m.meta["swing_side"] == "left"

@@ -142,3 +142,32 @@ def test_settings_are_validated():
     with pytest.raises(ValueError, match="kp"):
         SimulationSettings(kp=0.0).validate()
     assert math.isfinite(SimulationSettings().kp)
+
+
+# ---- every shipped robot (issue 12): Talos's URDF names its meshes by package:// URIs
+
+def test_package_meshes_resolve_to_files():
+    from pathlib import Path
+    import xml.etree.ElementTree as ET
+
+    from legmotion.robot_config import load_robot_config, urdf_with_resolved_meshes
+
+    _, info = load_robot_config("talos")
+    src = ET.parse(info["urdf"]).getroot()
+    assert any(m.get("filename", "").startswith("package://") for m in src.iter("mesh"))
+    resolved = ET.parse(urdf_with_resolved_meshes(info["urdf"])).getroot()
+    names = [m.get("filename") for m in resolved.iter("mesh")]
+    assert names and all(Path(n).is_file() for n in names)
+
+
+def test_talos_walk_stays_up(tmp_path):
+    """The shipped Talos scenario, played open loop (the URDF's collision meshes do not collide;
+    the feet touch the ground through the sole boxes)."""
+    from pathlib import Path
+
+    sc = Path(__file__).resolve().parents[2] / "scenarios" / "talos_straight_walking.yaml"
+    out = tmp_path / "talos"
+    result = run_scenario(load_scenario(str(sc)), str(out), progress=False, figures=False)
+    assert result.success, result.failure
+    res = simulate_run(str(out))
+    assert res.stayed_up, res.summary()

@@ -336,6 +336,8 @@ def main(argv=None) -> int:
                         "in_change_footstep": allc["event_allocations"]},
         "wall_time_s": None,
     }
+    # 6. the closed loop's per-cycle controller path (bench_control_loop, docs/simulation.md)
+    results["control_loop"] = control_loop_bench(5 if not args.quick else 1)
     pink_ratio = peers_out.get("pink", {}).get("ratio", math.nan)
     results["goals"] = {
         "median_cycle_le_10us": lm_cycle["median"] <= 10.0,
@@ -353,6 +355,19 @@ def main(argv=None) -> int:
         shutil.rmtree(work, ignore_errors=True)
     print(f"\nwritten {os.path.relpath(args.results, os.getcwd())} in {results['wall_time_s']} s", file=sys.stderr)
     return 0
+
+
+def control_loop_bench(passes: int) -> Dict:
+    """bench_control_loop: estimation, controller, corrected command and the whole ControlLoop
+    cycle on a straight hrp2like walk with synthetic noisy readings, and allocations."""
+    cands = sorted(glob.glob(os.path.join(ROOT, "build", "*", "bench_control_loop")), key=os.path.getmtime)
+    if not cands:
+        return {"error": "build/*/bench_control_loop not found"}
+    print(f"bench: closed-loop control path ({cands[-1]})", file=sys.stderr)
+    r = subprocess.run([cands[-1], "--passes", str(passes)], capture_output=True, text=True)
+    out = json.loads(r.stdout)
+    out["zero_allocations"] = r.returncode == 0 and out.get("allocations") == 0
+    return out
 
 
 def print_table(r: Dict) -> None:
@@ -440,6 +455,13 @@ def print_table(r: Dict) -> None:
                                                                 "p999_cycle_fastest_pass_le_30us",
                                                                 "ge_100x_faster_than_pink_with_barrier",
                                                                 "zero_allocations"))))
+    cl = r.get("control_loop")
+    if cl and "cycle_us" in cl:
+        print("closed-loop control path per cycle [us] (median / p99 / max): "
+              + "; ".join(f"{k[:-3]} {cl[k]['median']:.2f} / {cl[k]['p99']:.2f} / {cl[k]['max']:.1f}"
+                          for k in ("estimation_us", "controller_us", "corrected_command_us",
+                                    "generator_step_us", "cycle_us"))
+              + f"; allocations {cl['allocations']} over {cl['allocation_cycles']} cycles")
 
 
 if __name__ == "__main__":

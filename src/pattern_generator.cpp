@@ -107,6 +107,9 @@ struct PatternGenerator::Impl {
   Eigen::Isometry3d held_other;        // the other sole in the support frame, while it stands
   int swinging = -1;                   // step being swung, -1 none
 
+  std::unique_ptr<CorrectedCommand> command;  // the corrected command, once enabled
+  mutable CommandOutput reference_command;    // command() before that: the reference
+
   int landed = 0;                      // steps completed
   bool failed = false;
   bool done = false;
@@ -308,6 +311,32 @@ ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landi
   return ChangeStatus::Applied;
 }
 
+void PatternGenerator::enable_corrections(const CommandSettings& settings) {
+  Impl& I = *impl_;
+  if (I.command) return;
+  I.command.reset(new CorrectedCommand(I.model, settings_.qp_settings(), settings, I.q, I.support, I.support_world));
+}
+
+void PatternGenerator::set_corrections(const GeneratorCorrections& c) {
+  c.validate();
+  if (!impl_->command) enable_corrections();
+  impl_->command->set_corrections(c);
+}
+
+const CommandOutput& PatternGenerator::command() const {
+  const Impl& I = *impl_;
+  if (I.command) return I.command->output();
+  CommandOutput& m = I.reference_command;
+  m.q = out_.q;
+  m.qdot = out_.qdot;
+  m.waist = out_.waist;
+  m.sole[0] = out_.sole[0];
+  m.sole[1] = out_.sole[1];
+  m.min_distance = out_.min_distance;
+  m.qp_status = out_.qp_status;
+  return m;
+}
+
 const CycleOutput& PatternGenerator::step() {
   Impl& I = *impl_;
   out_.footprints_changed = false;
@@ -365,6 +394,9 @@ const CycleOutput& PatternGenerator::step() {
   const LegQpResult& r = I.qp.solve(I.qp_in);
   I.q += r.qdot * I.dt;
   const auto t4 = Clock::now();
+  // The corrected command on this cycle's tasks, before landing modification B (timed apart).
+  if (I.command) I.command->update(I.qp_in, I.support, I.support_world, !single);
+  const auto t4c = Clock::now();
 
   // ---- landing modification B (Eq. 10-11), then A again on the moved landing
   // Applied in the final approach of the swing (Algorithm 1's target has reached the landing):
@@ -446,9 +478,9 @@ const CycleOutput& PatternGenerator::step() {
   out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
   out_.time_us.cog = elapsed_us(t1, t2);
   out_.time_us.qp = elapsed_us(t3, t4);
-  out_.time_us.landing = elapsed_us(t4, t5);
+  out_.time_us.landing = elapsed_us(t4c, t5);
   out_.time_us.kinematics = elapsed_us(t5, t6);
-  out_.time_us.total = elapsed_us(t0, t6);
+  out_.time_us.total = elapsed_us(t0, t6) - elapsed_us(t4, t4c);
   return out_;
 }
 

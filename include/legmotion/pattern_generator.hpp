@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "legmotion/common.hpp"
+#include "legmotion/control/corrected_command.hpp"
 #include "legmotion/footstep_plan.hpp"
 #include "legmotion/model/robot_config.hpp"
 #include "legmotion/solver/leg_qp.hpp"
@@ -138,6 +139,17 @@ class PatternGenerator {
   int qp_variables() const;
   int qp_equalities() const;
   int qp_inequalities() const;
+
+  /// Correction interface (docs/simulation.md): a controller's per-cycle waist offset, support
+  /// sole tilt and held-sole offset shape a separate command, solved by the same QP with the
+  /// same constraints on its own joint state; the generator's state, footprints and outputs stay
+  /// the uncorrected reference (landing modification B sees only the uncorrected tasks).
+  /// enable_corrections allocates the command stage (call it before the loop; later calls only
+  /// replace nothing); set_corrections enables it with default settings if needed.
+  void enable_corrections(const CommandSettings& settings = {});
+  void set_corrections(const GeneratorCorrections& corrections);
+  /// The command of the last cycle (the reference itself until corrections are enabled).
+  const CommandOutput& command() const;
 
  private:
   void refresh_overlap(std::size_t i);

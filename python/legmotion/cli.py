@@ -63,7 +63,21 @@ def build_parser() -> argparse.ArgumentParser:
                                      "of its robot (stiff position servos, no balance control) and "
                                      "reports whether it stays up, its drift, slip and measured ZMP "
                                      "(docs/simulation.md). Exit 0: stayed up; 1: fell; 2: refused.")
-    sim.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by 'legmotion run'")
+    sim.add_argument("run_dir", metavar="RUN_DIR|SCENARIO",
+                     help="a directory written by 'legmotion run' (open loop), or with --closed-loop "
+                          "a scenario file")
+    sim.add_argument("--closed-loop", action="store_true",
+                     help="run the scenario's pattern generator inside the simulation (5 ms control "
+                          "cycle, sensors with noise, pass-through controller) and write a run "
+                          "directory to --out (docs/output-format-closed-loop.md); exit 1 if the "
+                          "robot falls or the walk fails")
+    sim.add_argument("--out", "-o", metavar="DIR", default=None, help="with --closed-loop: output directory")
+    sim.add_argument("--no-noise", action="store_true", help="with --closed-loop: exact sensor readings")
+    sim.add_argument("--bump", metavar="STEP:HEIGHT", default=None,
+                     help="with --closed-loop: a rigid box HEIGHT [m] tall under footstep STEP's "
+                          "landing (e.g. 2:0.005)")
+    sim.add_argument("--figures", action="store_true", help="with --closed-loop: draw the figures")
+    sim.add_argument("--quiet", "-q", action="store_true", help="with --closed-loop: no summary")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the whole run)")
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
@@ -130,8 +144,60 @@ def _run(args) -> int:
     return result.exit_code
 
 
+def _closed_loop(args) -> int:
+    from legmotion.scenario import ScenarioError, load_scenario
+
+    if not args.out:
+        sys.stderr.write("--out: required with --closed-loop\n")
+        return EXIT_REFUSED
+    problem = _out_dir_problem(args.out)
+    if problem:
+        sys.stderr.write(f"--out: {args.out} {problem}\n")
+        return EXIT_REFUSED
+    from legmotion.closed_loop import ClosedLoopSettings, bump_under_step, run_closed_loop
+    from legmotion.simulate import SimulationSettings
+
+    try:
+        scenario = load_scenario(args.run_dir)
+        sim = SimulationSettings(kp=args.kp, kd=args.kd)
+        if args.bump:
+            step, _, height = args.bump.partition(":")
+            sim.bumps = [bump_under_step(scenario, int(step), float(height or 0.005))]
+        settings = ClosedLoopSettings(simulation=sim, duration=args.duration,
+                                      noise={"enabled": False} if args.no_noise else {})
+        sim.validate()
+    except ScenarioError as e:
+        sys.stderr.write(f"{e}\n")
+        return EXIT_REFUSED
+    except ValueError as e:
+        sys.stderr.write(f"{' '.join(str(e).split())}\n")
+        return EXIT_REFUSED
+    try:
+        result = run_closed_loop(scenario, args.out, settings=settings, progress=not args.quiet,
+                                 figures=args.figures)
+    except ScenarioError as e:
+        sys.stderr.write(f"{e}\n")
+        return EXIT_REFUSED
+    if not args.quiet:
+        sm = result.report["simulation"]["metrics"]
+        cl = result.report["closed_loop"]
+        head = "closed loop: walk completed, stayed up" if result.success else f"closed loop failed: {result.failure}"
+        sys.stderr.write(
+            f"{head}\n  max tilt {sm['max_tilt_deg']:.2f} deg, final waist drift "
+            f"{sm['final_waist_drift']:.4f} m, ZMP - zmp_ref rms {sm['zmp_ref_error']['rms']:.4f} m, "
+            f"max slip {sm['max_slip']:.4f} m\n  estimator tilt error p99 "
+            f"{cl['estimator_tilt_error_deg']['p99']:.3f} deg, real-time factor "
+            f"{cl['real_time_factor']:.1f}\n  written to {result.out_dir}\n")
+    elif not result.success:
+        sys.stderr.write(f"closed loop failed: {result.failure}\n")
+    return result.exit_code
+
+
 def _simulate(args) -> int:
     import json
+
+    if args.closed_loop:
+        return _closed_loop(args)
 
     if not os.path.isfile(os.path.join(args.run_dir, "trajectory.csv")):
         sys.stderr.write(f"RUN_DIR: {args.run_dir} holds no trajectory.csv\n")

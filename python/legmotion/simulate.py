@@ -45,7 +45,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ["SimulationSettings", "SimulationModel", "SimulationResult", "build_model",
+__all__ = ["SimulationSettings", "SimulationModel", "SimulationResult", "build_model", "PhysicsLog",
+           "initial_state",
            "load_run_trajectory", "simulate_trajectory", "simulate_run", "RunTrajectory",
            "hold_first_sample"]
 
@@ -71,6 +72,9 @@ class SimulationSettings:
     zmp_filter_window: float = 0.05  # [s] moving average of the filtered measured ZMP
     transition_window: float = 0.05  # [s] left out around support changes in the steady errors
     edge_tolerance: float = 0.005  # [m] ZMP this close to the support polygon edge: foot rolls
+    # Rigid boxes on the ground, each {"x", "y", "yaw_deg", "length", "width", "height"} [m]: a
+    # bump under a landing makes that foot touch down early (docs/simulation.md).
+    bumps: List[Dict[str, float]] = field(default_factory=list)
 
     def validate(self) -> None:
         positive = ("kp", "armature", "timestep", "friction", "contact_timeconst",
@@ -86,6 +90,13 @@ class SimulationSettings:
                 raise ValueError(f"{name}: must be non-negative and finite, got {v}")
         if not 0 < self.fall_height_ratio < 1:
             raise ValueError(f"fall_height_ratio: must be in (0, 1), got {self.fall_height_ratio}")
+        for i, b in enumerate(self.bumps):
+            for k in ("x", "y", "length", "width", "height"):
+                v = b.get(k) if isinstance(b, dict) else None
+                if not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise ValueError(f"bumps[{i}].{k}: must be a finite number")
+            if min(b["length"], b["width"], b["height"]) <= 0:
+                raise ValueError(f"bumps[{i}]: length, width and height must be positive")
         if self.contact_timeconst < 2 * self.timestep:
             raise ValueError("contact_timeconst: must be at least 2 x timestep "
                              f"({self.contact_timeconst} < 2 x {self.timestep})")
@@ -105,6 +116,15 @@ class SimulationModel:
     sole_polygon: np.ndarray  # (M, 2) sole frame
     mass: float
     settings: SimulationSettings
+    # Sensors (docs/simulation.md): sensordata addresses of the waist IMU and the ankle F/T.
+    ground_geoms: frozenset = frozenset()  # floor and bumps
+    imu_site: int = -1
+    gyro_adr: int = -1
+    accelerometer_adr: int = -1
+    ft_force_adr: Dict[str, int] = field(default_factory=dict)
+    ft_torque_adr: Dict[str, int] = field(default_factory=dict)
+    ft_sites: Dict[str, int] = field(default_factory=dict)
+    ft_in_sole: Dict[str, np.ndarray] = field(default_factory=dict)  # sensor origin, sole frame [m]
 
 
 @dataclass
@@ -215,6 +235,40 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
         body.add_site(name=f"{side}_sole", pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
     floor.contype = 1
     floor.conaffinity = 2 | 4
+    for i, b in enumerate(settings.bumps):
+        bump = spec.worldbody.add_geom(
+            name=f"bump_{i}", type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[b["length"] / 2, b["width"] / 2, b["height"] / 2],
+            pos=[b["x"], b["y"], b["height"] / 2], rgba=[0.8, 0.4, 0.2, 1])
+        yaw = math.radians(float(b.get("yaw_deg", 0.0)))
+        bump.quat = [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+        bump.friction = [settings.friction, 0.005, 0.0001]
+        bump.solref = solref
+        bump.contype = 1
+        bump.conaffinity = 2 | 4
+
+    # Sensors: an IMU at the root link's origin (gyro, accelerometer) and a 6-axis F/T sensor at
+    # each ankle: a site in the sole body at the origin of its parent link (the ankle), sole axes.
+    # The sole body carries no mass, so the F/T wrench is the ground contact wrench.
+    root.add_site(name="imu", pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
+    spec.add_sensor(name="gyro", type=mujoco.mjtSensor.mjSENS_GYRO,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="imu")
+    spec.add_sensor(name="accelerometer", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="imu")
+    ft_in_sole = {}
+    for side in SIDES:
+        body = spec.body(sole_frames[side])
+        pos = np.array(body.pos, dtype=float)
+        quat = np.array(body.quat, dtype=float)  # sole in its parent (w x y z)
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, quat / np.linalg.norm(quat))
+        ankle = -R.reshape(3, 3).T @ pos  # the parent's origin in the sole frame
+        ft_in_sole[side] = ankle
+        body.add_site(name=f"{side}_ft", pos=ankle.tolist(), size=[0.01, 0.01, 0.01])
+        for kind, typ in (("force", mujoco.mjtSensor.mjSENS_FORCE),
+                          ("torque", mujoco.mjtSensor.mjSENS_TORQUE)):
+            spec.add_sensor(name=f"{side}_ft_{kind}", type=typ,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"{side}_ft")
 
     for name in joint_names:
         j = spec.joint(name)
@@ -242,7 +296,22 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
         sole_sites={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_sole")
                     for s in SIDES},
         floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
-        sole_polygon=poly, mass=float(np.sum(model.body_mass)), settings=settings)
+        sole_polygon=poly, mass=float(np.sum(model.body_mass)), settings=settings,
+        ground_geoms=frozenset([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")] + [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"bump_{i}")
+            for i in range(len(settings.bumps))]),
+        imu_site=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "imu"),
+        gyro_adr=_sensor_adr(model, "gyro"), accelerometer_adr=_sensor_adr(model, "accelerometer"),
+        ft_force_adr={s: _sensor_adr(model, f"{s}_ft_force") for s in SIDES},
+        ft_torque_adr={s: _sensor_adr(model, f"{s}_ft_torque") for s in SIDES},
+        ft_sites={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_ft") for s in SIDES},
+        ft_in_sole=ft_in_sole)
+
+
+def _sensor_adr(model, name: str) -> int:
+    import mujoco
+
+    return int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -333,6 +402,148 @@ def _error_stats(err: np.ndarray) -> Dict[str, float]:
             "max": float(np.max(err)), "samples": int(err.size)}
 
 
+class PhysicsLog:
+    """Ground truth recorded at every physics step (the open-loop replay and the closed loop
+    share it): the waist pose and tilt, the sole poses, each foot's ground reaction force and the
+    moment of its contact normal forces about the world z axis through the origin (for the CoP and
+    the ZMP: every ground contact point is on z = 0, or on a bump's top)."""
+
+    def __init__(self, sim: SimulationModel, steps: int, t0: float):
+        K = steps + 1
+        self.sim = sim
+        self.t0 = float(t0)
+        self.time = np.empty(K)
+        self.waist = np.empty((K, 7))
+        self.soles = {side: np.empty((K, 7)) for side in SIDES}
+        self.force = {side: np.zeros((K, 3)) for side in SIDES}
+        self.moment = {side: np.zeros((K, 2)) for side in SIDES}  # sum of p_xy * f_z
+        self.tilt = np.empty(K)
+        self.foot_contact_steps = 0
+        self._wrench = np.zeros(6)
+        self._qs = np.empty(4)
+        self._geom_side = {sim.foot_geoms[side]: side for side in SIDES}
+        self.fall_time: Optional[float] = None
+        self.fall_reason = ""
+        self.z0 = math.nan
+
+    def record(self, d, k: int) -> None:
+        import mujoco
+
+        sim = self.sim
+        self.time[k] = d.time + self.t0
+        self.waist[k, 0:3] = d.xpos[sim.root_body]
+        qw = d.xquat[sim.root_body]
+        self.waist[k, 3:7] = [qw[1], qw[2], qw[3], qw[0]]
+        self.tilt[k] = _tilt_deg(qw)
+        for side in SIDES:
+            sid = sim.sole_sites[side]
+            self.soles[side][k, 0:3] = d.site_xpos[sid]
+            qs = self._qs
+            mujoco.mju_mat2Quat(qs, d.site_xmat[sid])
+            self.soles[side][k, 3:7] = [qs[1], qs[2], qs[3], qs[0]]
+        feet_touch = False
+        geom_side, ground = self._geom_side, sim.ground_geoms or {sim.floor_geom}
+        for c in range(d.ncon):
+            con = d.contact[c]
+            g1, g2 = con.geom1, con.geom2
+            if g1 in geom_side and g2 in geom_side:
+                feet_touch = True
+                continue
+            if g1 in ground:
+                side = geom_side.get(g2)
+            elif g2 in ground:
+                side = geom_side.get(g1)
+            else:
+                continue
+            if side is None:
+                continue
+            mujoco.mj_contactForce(sim.model, d, c, self._wrench)
+            frame = con.frame.reshape(3, 3)  # rows: normal, tangents (world)
+            f = frame.T @ self._wrench[0:3]  # force on geom2 from geom1 (world)
+            if g1 not in ground:  # force on the foot is from the ground
+                f = -f
+            self.force[side][k] += f
+            self.moment[side][k] += con.pos[0:2] * f[2]
+        if feet_touch:
+            self.foot_contact_steps += 1
+
+    def check_fall(self, k: int) -> bool:
+        """True at the first step where the fall criterion holds (the reason is kept)."""
+        s = self.sim.settings
+        if self.fall_time is not None:
+            return False
+        if self.waist[k, 2] < s.fall_height_ratio * self.z0:
+            self.fall_reason = (f"waist height {self.waist[k, 2]:.3f} m < {s.fall_height_ratio} x "
+                                f"{self.z0:.3f} m")
+        elif self.tilt[k] > s.fall_tilt_deg:
+            self.fall_reason = f"waist tilt {self.tilt[k]:.1f} deg > {s.fall_tilt_deg} deg"
+        else:
+            return False
+        self.fall_time = float(self.time[k])
+        return True
+
+    def result(self, traj: RunTrajectory, n: int) -> SimulationResult:
+        """The first n steps, measured against the planned trajectory ``traj``."""
+        sim, s = self.sim, self.sim.settings
+        time, waist, tilt = self.time[:n], self.waist[:n], self.tilt[:n]
+        soles = {side: v[:n] for side, v in self.soles.items()}
+        force = {side: v[:n] for side, v in self.force.items()}
+        moment = {side: v[:n] for side, v in self.moment.items()}
+        t_ctrl = traj.t
+        cop = {}
+        for side in SIDES:
+            fz = force[side][:, 2]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                cop[side] = np.where((fz > 1e-6)[:, None], moment[side] / fz[:, None], np.nan)
+        fz_all = force["left"][:, 2] + force["right"][:, 2]
+        mom_all = moment["left"] + moment["right"]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zmp = np.where((fz_all > 1e-6)[:, None], mom_all / fz_all[:, None], np.nan)
+
+        # ZMP at the control times that were simulated, from contact moments and forces averaged
+        # over one control period (raw) and over ``zmp_filter_window`` (the low-pass of a force
+        # sensor).
+        dt_ctrl = float(np.median(np.diff(t_ctrl))) if len(t_ctrl) > 1 else s.timestep
+        n_ctrl = int(np.searchsorted(t_ctrl, time[-1] + 1e-9, side="right"))
+        control_time = t_ctrl[:n_ctrl]
+        cfz = np.concatenate([[0.0], np.cumsum(fz_all)])
+        cmom = np.vstack([np.zeros((1, 2)), np.cumsum(mom_all, axis=0)])
+
+        def averaged(window: float) -> np.ndarray:
+            half = max(0, int(round(window / s.timestep / 2)))
+            out = np.full((n_ctrl, 2), np.nan)
+            for i, tc in enumerate(control_time):
+                k = int(round((tc - t_ctrl[0]) / s.timestep))
+                a, b = max(0, k - half), min(n, k + half + 1)
+                fzs = cfz[b] - cfz[a]
+                if fzs > 1e-6:
+                    out[i] = (cmom[b] - cmom[a]) / fzs
+            return out
+
+        control_zmp = averaged(dt_ctrl)
+        control_zmp_filtered = averaged(s.zmp_filter_window)
+        metrics = _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time,
+                           control_zmp, control_zmp_filtered, self.fall_time, self.z0)
+        metrics["feet_contact_time"] = self.foot_contact_steps * s.timestep
+        return SimulationResult(
+            stayed_up=self.fall_time is None, fall_time=self.fall_time,
+            fall_reason=self.fall_reason, simulated_time=float(time[-1] - time[0]),
+            metrics=metrics, settings=asdict(s), time=time, waist=waist, soles=soles,
+            foot_force=force, foot_cop=cop, zmp=zmp, tilt_deg=tilt, control_time=control_time,
+            control_zmp=control_zmp, control_zmp_filtered=control_zmp_filtered)
+
+
+def initial_state(sim: SimulationModel, d, waist_xyzw: np.ndarray, q: np.ndarray) -> None:
+    """Puts the robot at a waist pose (x y z qx qy qz qw) and leg joint angles, at rest."""
+    import mujoco
+
+    d.qpos[0:3] = waist_xyzw[0:3]
+    d.qpos[3:7] = _quat_wxyz(waist_xyzw[3:7])
+    d.qpos[sim.qpos_index] = q
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(sim.model, d)
+
+
 def simulate_trajectory(sim: SimulationModel, traj: RunTrajectory,
                         duration: Optional[float] = None) -> SimulationResult:
     """Plays ``traj`` (q, qdot references; the first waist pose and q as the initial state) on
@@ -346,64 +557,13 @@ def simulate_trajectory(sim: SimulationModel, traj: RunTrajectory,
     t_end = float(t_ctrl[-1]) if duration is None else min(float(duration), float(t_ctrl[-1]))
     steps = int(round((t_end - t_ctrl[0]) / s.timestep))
 
-    d.qpos[0:3] = traj.waist[0, 0:3]
-    d.qpos[3:7] = _quat_wxyz(traj.waist[0, 3:7])
-    d.qpos[sim.qpos_index] = traj.q[0]
-    d.qvel[:] = 0.0
-    mujoco.mj_forward(m, d)
-    z0 = float(traj.waist[0, 2])
+    initial_state(sim, d, traj.waist[0], traj.q[0])
     ratio = s.kd / s.kp
-
     K = steps + 1
-    time = np.empty(K)
-    waist = np.empty((K, 7))
-    soles = {side: np.empty((K, 7)) for side in SIDES}
-    force = {side: np.zeros((K, 3)) for side in SIDES}
-    moment = {side: np.zeros((K, 2)) for side in SIDES}  # sum of p_xy * f_z
-    tilt = np.empty(K)
-    foot_contact_steps = 0
-    wrench = np.zeros(6)
-    geom_side = {sim.foot_geoms[side]: side for side in SIDES}
-    fall_time: Optional[float] = None
-    fall_reason = ""
+    log = PhysicsLog(sim, steps, t_ctrl[0])
+    log.z0 = float(traj.waist[0, 2])
     stop_at = K
-
-    def record(k: int) -> None:
-        nonlocal foot_contact_steps
-        time[k] = d.time + t_ctrl[0]
-        waist[k, 0:3] = d.xpos[sim.root_body]
-        qw = d.xquat[sim.root_body]
-        waist[k, 3:7] = [qw[1], qw[2], qw[3], qw[0]]
-        tilt[k] = _tilt_deg(qw)
-        for side in SIDES:
-            sid = sim.sole_sites[side]
-            soles[side][k, 0:3] = d.site_xpos[sid]
-            qs = np.empty(4)
-            mujoco.mju_mat2Quat(qs, d.site_xmat[sid])
-            soles[side][k, 3:7] = [qs[1], qs[2], qs[3], qs[0]]
-        feet_touch = False
-        for c in range(d.ncon):
-            con = d.contact[c]
-            g1, g2 = con.geom1, con.geom2
-            if g1 in geom_side and g2 in geom_side:
-                feet_touch = True
-                continue
-            if sim.floor_geom not in (g1, g2):
-                continue
-            side = geom_side.get(g2 if g1 == sim.floor_geom else g1)
-            if side is None:
-                continue
-            mujoco.mj_contactForce(m, d, c, wrench)
-            frame = con.frame.reshape(3, 3)  # rows: normal, tangents (world)
-            f = frame.T @ wrench[0:3]  # force on geom2 from geom1 (world)
-            if g1 != sim.floor_geom:  # force on the foot is from the floor
-                f = -f
-            force[side][k] += f
-            moment[side][k] += con.pos[0:2] * f[2]
-        if feet_touch:
-            foot_contact_steps += 1
-
-    record(0)
+    log.record(d, 0)
     for k in range(1, K):
         t = t_ctrl[0] + k * s.timestep
         # Reference at the end of this step (the servo tracks the target it is heading for).
@@ -411,65 +571,12 @@ def simulate_trajectory(sim: SimulationModel, traj: RunTrajectory,
         vref = np.array([np.interp(t, t_ctrl, traj.qdot[:, j]) for j in range(traj.q.shape[1])])
         d.ctrl[sim.actuator_index] = qref + ratio * vref
         mujoco.mj_step(m, d)
-        record(k)
-        if fall_time is None:
-            if waist[k, 2] < s.fall_height_ratio * z0:
-                fall_time, fall_reason = float(time[k]), (
-                    f"waist height {waist[k, 2]:.3f} m < {s.fall_height_ratio} x {z0:.3f} m")
-            elif tilt[k] > s.fall_tilt_deg:
-                fall_time, fall_reason = float(time[k]), (
-                    f"waist tilt {tilt[k]:.1f} deg > {s.fall_tilt_deg} deg")
-            if fall_time is not None:
-                stop_at = min(K, k + 1 + int(round(s.after_fall / s.timestep)))
+        log.record(d, k)
+        if log.check_fall(k):
+            stop_at = min(K, k + 1 + int(round(s.after_fall / s.timestep)))
         if k + 1 >= stop_at:
             break
-    n = stop_at
-    time, waist, tilt = time[:n], waist[:n], tilt[:n]
-    soles = {side: v[:n] for side, v in soles.items()}
-    force = {side: v[:n] for side, v in force.items()}
-    moment = {side: v[:n] for side, v in moment.items()}
-
-    cop = {}
-    for side in SIDES:
-        fz = force[side][:, 2]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cop[side] = np.where((fz > 1e-6)[:, None], moment[side] / fz[:, None], np.nan)
-    fz_all = force["left"][:, 2] + force["right"][:, 2]
-    mom_all = moment["left"] + moment["right"]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zmp = np.where((fz_all > 1e-6)[:, None], mom_all / fz_all[:, None], np.nan)
-
-    # ZMP at the control times that were simulated, from contact moments and forces averaged over
-    # one control period (raw) and over ``zmp_filter_window`` (the low-pass of a force sensor).
-    dt_ctrl = float(np.median(np.diff(t_ctrl))) if len(t_ctrl) > 1 else s.timestep
-    n_ctrl = int(np.searchsorted(t_ctrl, time[-1] + 1e-9, side="right"))
-    control_time = t_ctrl[:n_ctrl]
-    cfz = np.concatenate([[0.0], np.cumsum(fz_all)])
-    cmom = np.vstack([np.zeros((1, 2)), np.cumsum(mom_all, axis=0)])
-
-    def averaged(window: float) -> np.ndarray:
-        half = max(0, int(round(window / s.timestep / 2)))
-        out = np.full((n_ctrl, 2), np.nan)
-        for i, tc in enumerate(control_time):
-            k = int(round((tc - t_ctrl[0]) / s.timestep))
-            a, b = max(0, k - half), min(n, k + half + 1)
-            fzs = cfz[b] - cfz[a]
-            if fzs > 1e-6:
-                out[i] = (cmom[b] - cmom[a]) / fzs
-        return out
-
-    control_zmp = averaged(dt_ctrl)
-    control_zmp_filtered = averaged(s.zmp_filter_window)
-
-    metrics = _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time,
-                       control_zmp, control_zmp_filtered, fall_time, z0)
-    metrics["feet_contact_time"] = foot_contact_steps * s.timestep
-    return SimulationResult(
-        stayed_up=fall_time is None, fall_time=fall_time, fall_reason=fall_reason,
-        simulated_time=float(time[-1] - time[0]), metrics=metrics, settings=asdict(s),
-        time=time, waist=waist, soles=soles, foot_force=force, foot_cop=cop, zmp=zmp,
-        tilt_deg=tilt, control_time=control_time, control_zmp=control_zmp,
-        control_zmp_filtered=control_zmp_filtered)
+    return log.result(traj, stop_at)
 
 
 def _stance_intervals(support: List[str], side: str) -> List[Tuple[int, int]]:

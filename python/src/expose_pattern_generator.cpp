@@ -94,5 +94,8 @@ void expose_pattern_generator(nb::module_& m) {
       .def("qp_variables", &PatternGenerator::qp_variables)
       .def("qp_equalities", &PatternGenerator::qp_equalities)
       .def("qp_inequalities", &PatternGenerator::qp_inequalities)
-      .def_prop_ro("settings", &PatternGenerator::settings);
+      .def_prop_ro("settings", &PatternGenerator::settings)
+      .def("enable_corrections", &PatternGenerator::enable_corrections, nb::arg("settings") = CommandSettings{})
+      .def("set_corrections", &PatternGenerator::set_corrections, nb::arg("corrections"))
+      .def("command", &PatternGenerator::command, nb::rv_policy::reference_internal);
 }

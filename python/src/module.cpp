@@ -12,6 +12,13 @@ void expose_landing_modifier(nb::module_& m);
 void expose_cog_generator(nb::module_& m);
 void expose_leg_qp(nb::module_& m);
 void expose_pattern_generator(nb::module_& m);
+void expose_sensors(nb::module_& m);
+void expose_sensor_model(nb::module_& m);
+void expose_base_estimator(nb::module_& m);
+void expose_contact_estimator(nb::module_& m);
+void expose_corrected_command(nb::module_& m);
+void expose_controller(nb::module_& m);
+void expose_control_loop(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
@@ -23,5 +30,12 @@ NB_MODULE(_core, m) {
   expose_landing_modifier(m);
   expose_cog_generator(m);
   expose_leg_qp(m);
+  expose_corrected_command(m);
   expose_pattern_generator(m);
+  expose_sensors(m);
+  expose_sensor_model(m);
+  expose_base_estimator(m);
+  expose_contact_estimator(m);
+  expose_controller(m);
+  expose_control_loop(m);
 }

@@ -582,3 +582,29 @@ def test_check_run_checks_the_overridden_limits(tmp_path):
         full.joints[full.getJointId("RLEG_KNEE")].idx_v]
     assert 1.1 * free / urdf_limit < 0.5
     assert 0.8 < figs["max_joint_velocity_ratio"] <= 1.02
+
+
+@pytest.mark.skipif(not CHECK_RUN.is_file(), reason="shared/tools/check_run.py not beside the repo")
+def test_the_g1_example_walks_and_passes_the_checker(tmp_path):
+    """docs/robots.md's worked example: a URDF without sole links, a pitch-roll-yaw hip, velocity
+    overrides. Soles level and at one height in half-sitting; a short walk passes check_run.py."""
+    from legmotion.run import run_scenario
+    from legmotion.scenario import load_scenario
+
+    g1 = Path(__file__).resolve().parents[2] / "examples" / "robots" / "g1.yaml"
+    cfg, info = load_robot_config(g1)
+    m = legmotion.RobotModel(cfg)
+    L, R = (m.sole_in_waist(cfg.half_sitting, s) for s in (legmotion.Side.Left, legmotion.Side.Right))
+    assert abs(L[2, 3] - R[2, 3]) < 1e-9 and L[2, 2] > 1 - 1e-9 and R[2, 2] > 1 - 1e-9
+    assert info["joint_roles"]["left_hip_pitch_joint"]["role"] == "hip_pitch"
+    assert info["joint_names"][0] == "right_hip_yaw_joint"  # role order, not chain order
+    assert all(v["velocity"] == 10.0 for v in info["joint_limits"].values())
+    sc = tmp_path / "g1_walk.yaml"
+    sc.write_text(f"name: g1 walk\nrobot: {g1}\ntiming: {{single_support: 0.7, double_support: 0.1, step_height: 0.05}}\n"
+                  "footsteps:\n  - {side: right, x: 0.12, y: -0.1185}\n  - {side: left, x: 0.12, y: 0.1185}\n")
+    out = tmp_path / "run"
+    res = run_scenario(load_scenario(str(sc)), str(out), progress=False, figures=False)
+    assert res.success, res.failure
+    p = subprocess.run([sys.executable, str(CHECK_RUN), str(out), "--scenario", str(sc)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr

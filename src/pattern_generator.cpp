@@ -70,7 +70,10 @@ void GeneratorSettings::validate() const {
   positive(interaction_distance, "interaction_distance");
   positive(damping, "damping");
   positive(landing_tolerance, "landing_tolerance");
-  if (!std::isfinite(foot_margin) || foot_margin < 0.0) throw InvalidArgument("foot_margin", "must be non-negative");
+  // Bounded like the scenario key (docs/scenario-format.md): a huge margin overflows the grown
+  // sole outline and the overlap removal would silently do nothing (issue 11 item 5).
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0 || foot_margin > 0.5)
+    throw InvalidArgument("foot_margin", "must be between 0 and 0.5 m");
   if (!std::isfinite(com_feedback) || com_feedback < 0.0 || com_feedback > 2.0)
     throw InvalidArgument("com_feedback", "must be between 0 and 2");
   if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)

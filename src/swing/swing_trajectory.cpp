@@ -27,8 +27,8 @@ void SwingSettings::validate() const {
   if (!std::isfinite(freeze_window_ratio) || freeze_window_ratio < t_offset_ratio ||
       freeze_window_ratio >= 1.0)
     throw InvalidArgument("freeze_window_ratio", "must be in [t_offset_ratio, 1)");
-  if (!std::isfinite(foot_margin) || foot_margin < 0.0)
-    throw InvalidArgument("foot_margin", "must be >= 0");
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0 || foot_margin > 0.5)
+    throw InvalidArgument("foot_margin", "must be between 0 and 0.5 m");
   if (planner != SwingPlanner::Minkowski && planner != SwingPlanner::Straight)
     throw InvalidArgument("planner", "unknown planner");
 }

@@ -582,6 +582,14 @@ def test_check_run_checks_the_overridden_limits(tmp_path):
         full.joints[full.getJointId("RLEG_KNEE")].idx_v]
     assert 1.1 * free / urdf_limit < 0.5
     assert 0.8 < figs["max_joint_velocity_ratio"] <= 1.02
+    # The per-foot outlines reach the checker's support-polygon, ground and overlap checks: with
+    # report.json's sole_polygons shrunk to 2 cm squares behind the heels (sole_polygon kept), the
+    # ZMP leaves the support polygon.
+    rep["robot"]["sole_polygons"] = {s: [[-0.10, 0.01], [-0.12, 0.01], [-0.12, -0.01], [-0.10, -0.01]]
+                                     for s in ("left", "right")}
+    (out / "report.json").write_text(json.dumps(rep))
+    p = subprocess.run([sys.executable, str(CHECK_RUN), str(out)], capture_output=True, text=True)
+    assert p.returncode == 1 and "ZMP leaves the support polygon" in p.stdout, p.stdout
 
 
 @pytest.mark.skipif(not CHECK_RUN.is_file(), reason="shared/tools/check_run.py not beside the repo")

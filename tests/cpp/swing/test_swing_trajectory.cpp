@@ -105,6 +105,8 @@ TEST(SwingSettings, ValidateNamesTheField) {
   s = {};
   s.foot_margin = -0.01;
   EXPECT_EQ(field_of(s), "foot_margin");
+  s.foot_margin = 1e308;  // refused, not silently ignored (issue 11 item 5)
+  EXPECT_EQ(field_of(s), "foot_margin");
   SwingTrajectory tr(hrp2_sole());
   EXPECT_THROW(tr.start(Side::Right, {}, {}, {}, 0.0, 0.07), InvalidArgument);
   EXPECT_THROW(tr.start(Side::Right, {}, {}, {}, 0.7, -0.07), InvalidArgument);

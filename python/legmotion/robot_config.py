@@ -116,9 +116,19 @@ def resolve_mesh_uri(uri: str, urdf_dir: str | os.PathLike) -> str:
     ``package://PKG/rest`` is looked up as ``<root>/PKG/rest`` for the roots of
     ``ROS_PACKAGE_PATH``, the cmeel prefix's ``share`` (where example-robot-data installs its
     packages, ``share/example-robot-data/robots/talos_data/...``) and the folders above the URDF;
+    ``cmeel://rest`` (as the config's ``urdf`` key) and an absolute path into another
+    environment's ``cmeel.prefix/share/`` are looked up in this environment's cmeel share;
     ``file://`` and relative paths are taken relative to the URDF's folder.
     """
     base = Path(urdf_dir)
+    if uri.startswith("cmeel://"):
+        cand = _cmeel_share() / uri[len("cmeel://"):]
+        return str(cand.resolve()) if cand.is_file() else uri
+    marker = "cmeel.prefix/share/"
+    if marker in uri and not Path(uri).is_file():  # an absolute path into another environment's cmeel prefix
+        cand = _cmeel_share() / uri.split(marker, 1)[1]
+        if cand.is_file():
+            return str(cand.resolve())
     if uri.startswith("package://"):
         rest = uri[len("package://"):]
         for root in _package_roots(base):

@@ -171,3 +171,18 @@ def test_talos_walk_stays_up(tmp_path):
     assert result.success, result.failure
     res = simulate_run(str(out))
     assert res.stayed_up, res.summary()
+
+
+def test_mesh_uris_of_every_kind_resolve(tmp_path):
+    from legmotion.robot_config import _cmeel_share, resolve_mesh_uri
+
+    rel = "example-robot-data/robots/talos_data/meshes/torso/torso_2.STL"
+    target = str((_cmeel_share() / rel).resolve())
+    for uri in (f"package://{rel}", f"cmeel://{rel}", f"/elsewhere/lib/python3.11/site-packages/cmeel.prefix/share/{rel}",
+                "package://talos_data/meshes/torso/torso_2.STL"):
+        assert resolve_mesh_uri(uri, tmp_path) == target, uri
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "foot.stl").write_text("solid x\nendsolid x\n")
+    assert resolve_mesh_uri("m/foot.stl", tmp_path) == str(tmp_path / "m" / "foot.stl")
+    assert resolve_mesh_uri("file://m/foot.stl", tmp_path) == str(tmp_path / "m" / "foot.stl")
+    assert resolve_mesh_uri("package://nowhere/x.stl", tmp_path) == "package://nowhere/x.stl"

@@ -70,7 +70,10 @@ void GeneratorSettings::validate() const {
   positive(interaction_distance, "interaction_distance");
   positive(damping, "damping");
   positive(landing_tolerance, "landing_tolerance");
-  if (!std::isfinite(foot_margin) || foot_margin < 0.0) throw InvalidArgument("foot_margin", "must be non-negative");
+  // Bounded like the scenario key (docs/scenario-format.md): a huge margin overflows the grown
+  // sole outline and the overlap removal would silently do nothing (issue 11 item 5).
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0 || foot_margin > 0.5)
+    throw InvalidArgument("foot_margin", "must be between 0 and 0.5 m");
   if (!std::isfinite(com_feedback) || com_feedback < 0.0 || com_feedback > 2.0)
     throw InvalidArgument("com_feedback", "must be between 0 and 2");
   if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)
@@ -94,7 +97,7 @@ struct PatternGenerator::Impl {
   RobotModel model;
   LegQp qp;
   FootstepPlan plan;
-  ConvexPolygon sole;
+  ConvexPolygon sole[2];  // each foot's outline in its sole frame (RobotConfig::sole_polygon_of)
   SwingTrajectory swing;
   std::unique_ptr<CogGenerator> cog;
   LegKinematics kin;
@@ -107,6 +110,9 @@ struct PatternGenerator::Impl {
   Eigen::Isometry3d held_other;        // the other sole in the support frame, while it stands
   int swinging = -1;                   // step being swung, -1 none
 
+  std::unique_ptr<CorrectedCommand> command;  // the corrected command, once enabled
+  mutable CommandOutput reference_command;    // command() before that: the reference
+
   int landed = 0;                      // steps completed
   bool failed = false;
   bool done = false;
@@ -114,8 +120,9 @@ struct PatternGenerator::Impl {
   Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
       : model(robot),
         qp(model, qs),
-        sole(ConvexPolygon::from_points(robot.sole_polygon)),
-        swing(sole, ss) {}
+        sole{ConvexPolygon::from_points(robot.sole_polygon_of(Side::Left)),
+             ConvexPolygon::from_points(robot.sole_polygon_of(Side::Right))},
+        swing(sole[0], sole[1], ss) {}
 
   double time() const { return static_cast<double>(cycle) * dt; }
 };
@@ -167,35 +174,49 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   I.q = robot.half_sitting;
 
   // Settle the initial posture on the start stance: left sole at start_left, right sole at
-  // start_right, waist above the stance centre at the half-sitting height and offset.
+  // start_right, waist at the half-sitting height and orientation offset, placed so that the
+  // whole-body COM stands above the stance centre (the midpoint of the feet's ZMP points,
+  // RobotConfig::zmp_point_of: the COG generator starts at rest there). The COM moves with the
+  // legs, so the waist is shifted by the remaining COM error and the posture settled again
+  // (each round shrinks the error by about the legs' share of the mass).
   I.support = Side::Left;
   I.support_world = ground_pose(start_left);
   I.model.compute(I.q, Side::Left, I.kin);
   const Eigen::Isometry3d waist_hs = I.kin.waist_in_support;           // half-sitting, left frame
-  const Eigen::Isometry3d right_hs = I.kin.swing_sole_in_support;
-  const Eigen::Vector3d waist_from_mid = waist_hs.translation() - 0.5 * right_hs.translation();
+  const Eigen::Vector3d waist_from_com = waist_hs.translation() - I.kin.com;
   const Eigen::Isometry3d right_target = I.support_world.inverse() * ground_pose(start_right);
   const double mean_yaw = 0.5 * wrap_angle(start_right.yaw - start_left.yaw);
   const Eigen::Matrix3d Rmid = Eigen::AngleAxisd(mean_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector2d zl = robot.zmp_point_of(Side::Left), zr = robot.zmp_point_of(Side::Right);
+  const Eigen::Vector3d stance_centre =
+      0.5 * (Eigen::Vector3d(zl.x(), zl.y(), 0.0) + right_target * Eigen::Vector3d(zr.x(), zr.y(), 0.0));
   TaskReference wref, fref;
   wref.pose.linear() = Rmid;
-  wref.pose.translation() = 0.5 * right_target.translation() + Rmid * waist_from_mid;
+  Eigen::Vector3d offset_xy = Rmid * waist_from_com;
+  wref.pose.translation() << stance_centre.x() + offset_xy.x(), stance_centre.y() + offset_xy.y(),
+      waist_hs.translation().z();
   fref.pose = right_target;
   I.qp_in.kinematics = &I.kin;
   I.qp_in.swing_relaxed = false;
-  I.qp_in.waist = wref;
   I.qp_in.swing_sole = fref;
-  for (int it = 0; it < 4000; ++it) {
+  for (int round = 0; round < 4; ++round) {
+    I.qp_in.waist = wref;
+    for (int it = 0; it < 4000; ++it) {
+      I.model.compute(I.q, Side::Left, I.kin);
+      const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
+                         (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
+                         (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
+                         (I.kin.waist_in_support.linear() - Rmid).norm();
+      if (err < 1e-10) break;
+      I.qp_in.q = I.q;
+      const LegQpResult& r = I.qp.solve(I.qp_in);
+      if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
+      I.q += r.qdot * I.dt;
+    }
     I.model.compute(I.q, Side::Left, I.kin);
-    const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
-                       (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
-                       (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
-                       (I.kin.waist_in_support.linear() - Rmid).norm();
-    if (err < 1e-10) break;
-    I.qp_in.q = I.q;
-    const LegQpResult& r = I.qp.solve(I.qp_in);
-    if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
-    I.q += r.qdot * I.dt;
+    const Eigen::Vector2d com_error = (stance_centre - I.kin.com).head<2>();
+    if (com_error.norm() < 1e-6) break;
+    wref.pose.translation().head<2>() += com_error;
   }
   I.model.compute(I.q, Side::Left, I.kin);
   if ((I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() > 1e-4)
@@ -223,7 +244,10 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   cs.control_period = I.dt;
   cs.com_height = com_world.z();
   cs.validate();
-  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw));
+  ZmpPoints zmp_points;
+  zmp_points.point[index(Side::Left)] = zl;
+  zmp_points.point[index(Side::Right)] = zr;
+  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw, zmp_points));
 
   out_.t = 0.0;
   out_.phase = I.plan.phase_at(0.0);
@@ -283,7 +307,8 @@ void PatternGenerator::refresh_overlap(std::size_t i) {
   if (!settings_.landing_modification || i >= I.plan.size()) return;
   const Footstep& st = I.plan[i];
   const Pose2 support = I.plan.foot_before_step(i, other(st.side));
-  const OverlapResult r = resolve_overlap(support, st.pose, I.sole, settings_.foot_margin, st.side);
+  const OverlapResult r = resolve_overlap(support, st.pose, I.sole[index(other(st.side))], I.sole[index(st.side)],
+                                          settings_.foot_margin, st.side);
   if (r.modified) {
     I.plan.set_landing(i, r.landing);
     footprints_[i].by_overlap = true;
@@ -317,6 +342,32 @@ ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landi
   I.cog->notify_plan_changed();
   out_.footprints_changed = true;
   return ChangeStatus::Applied;
+}
+
+void PatternGenerator::enable_corrections(const CommandSettings& settings) {
+  Impl& I = *impl_;
+  if (I.command) return;
+  I.command.reset(new CorrectedCommand(I.model, settings_.qp_settings(), settings, I.q, I.support, I.support_world));
+}
+
+void PatternGenerator::set_corrections(const GeneratorCorrections& c) {
+  c.validate();
+  if (!impl_->command) enable_corrections();
+  impl_->command->set_corrections(c);
+}
+
+const CommandOutput& PatternGenerator::command() const {
+  const Impl& I = *impl_;
+  if (I.command) return I.command->output();
+  CommandOutput& m = I.reference_command;
+  m.q = out_.q;
+  m.qdot = out_.qdot;
+  m.waist = out_.waist;
+  m.sole[0] = out_.sole[0];
+  m.sole[1] = out_.sole[1];
+  m.min_distance = out_.min_distance;
+  m.qp_status = out_.qp_status;
+  return m;
 }
 
 const CycleOutput& PatternGenerator::step() {
@@ -390,6 +441,9 @@ const CycleOutput& PatternGenerator::step() {
   const LegQpResult& r = I.qp.solve(I.qp_in);
   I.q += r.qdot * I.dt;
   const auto t4 = Clock::now();
+  // The corrected command on this cycle's tasks, before landing modification B (timed apart).
+  if (I.command) I.command->update(I.qp_in, I.support, I.support_world, !single);
+  const auto t4c = Clock::now();
 
   // ---- landing modification B (Eq. 10-11), then A again on the moved landing
   // Applied in the final approach of the swing (Algorithm 1's target has reached the landing):
@@ -409,7 +463,8 @@ const CycleOutput& PatternGenerator::step() {
       const std::size_t i = static_cast<std::size_t>(I.swinging);
       const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
       const OverlapResult ov =
-          resolve_overlap(to_pose2(I.support_world), moved, I.sole, settings_.foot_margin, I.plan[i].side);
+          resolve_overlap(to_pose2(I.support_world), moved, I.sole[index(other(I.plan[i].side))],
+                          I.sole[index(I.plan[i].side)], settings_.foot_margin, I.plan[i].side);
       I.plan.set_landing(i, ov.landing);
       I.swing.correct_landing(ov.landing);
       footprints_[i].by_reach = true;
@@ -497,9 +552,9 @@ const CycleOutput& PatternGenerator::step() {
   out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
   out_.time_us.cog = elapsed_us(t1, t2);
   out_.time_us.qp = elapsed_us(t3, t4);
-  out_.time_us.landing = elapsed_us(t4, t5);
+  out_.time_us.landing = elapsed_us(t4c, t5);
   out_.time_us.kinematics = elapsed_us(t5, t6);
-  out_.time_us.total = elapsed_us(t0, t6);
+  out_.time_us.total = elapsed_us(t0, t6) - elapsed_us(t4, t4c);
   return out_;
 }
 

@@ -44,14 +44,15 @@ struct SoleTruth {
 
 SoleTruth run_and_check(PatternGenerator& g, long max_cycles = 100000) {
   SoleTruth t;
-  const std::vector<Eigen::Vector2d>& poly = g.model().config().sole_polygon;
+  const std::vector<Eigen::Vector2d> poly[2] = {g.model().config().sole_polygon_of(Side::Left),
+                                                 g.model().config().sole_polygon_of(Side::Right)};
   bool anchored[2] = {false, false};
   Eigen::Isometry3d anchor[2];
   std::vector<std::pair<int, Eigen::Isometry3d>> landings;
   int prev_single = -1;
   auto visit = [&](const CycleOutput& o) {
     for (int s = 0; s < 2; ++s) {
-      for (const auto& c : poly) t.lowest_corner = std::min(t.lowest_corner, (o.sole[s] * Eigen::Vector3d(c.x(), c.y(), 0.0)).z());
+      for (const auto& c : poly[s]) t.lowest_corner = std::min(t.lowest_corner, (o.sole[s] * Eigen::Vector3d(c.x(), c.y(), 0.0)).z());
       const Side side = s == 0 ? Side::Left : Side::Right;
       const bool standing = !o.phase.single() || other(g.plan()[o.phase.step].side) == side;
       if (!standing) {

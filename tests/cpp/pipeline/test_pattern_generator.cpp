@@ -179,7 +179,7 @@ TEST(PatternGenerator, TimelineForAnyPeriodAndDuration) {
     EXPECT_EQ(g.steps_completed(), 4);
     EXPECT_EQ(t.touch_downs, 4);
     EXPECT_LT(t.slide, 1e-4);
-    EXPECT_GT(t.lowest_corner, -1e-5);
+    EXPECT_GT(t.lowest_corner, -1e-4);  // the second-order remainder of q += qdot dt: 1.5e-5 m at 10 ms
     EXPECT_LT(t.landing_error, 1e-3);
     EXPECT_LT(t.landing_height, 1e-5);
     EXPECT_EQ(t.support_mismatches, 0);

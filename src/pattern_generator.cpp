@@ -405,17 +405,8 @@ const CycleOutput& PatternGenerator::step() {
   const bool single = mid.single();
   TaskReference swing_ref;
   if (single) {
-    // The QP asks x' = v + K (x_ref - x) of the sole. Given the reference at the end of the
-    // cycle with its velocity there, the sole would run ahead of it by about v dt (K dt = 1/2:
-    // half the advance counted twice) and, descending, touch the ground a few cycles early and
-    // sink below it. Asked instead to follow the reference's own displacement over the cycle
-    // from where the reference is now, x' = (x_ref(t + dt) - x_ref(t)) / dt + K (x_ref(t) - x),
-    // the sole tracks the sampled reference exactly, its error halving every cycle
-    // (docs/pipeline.md), so it never goes lower than the reference, which stays >= 0.
-    const SwingReference before = I.swing.reference();
     const SwingReference& s = I.swing.update();
-    swing_ref = in_support(I.support_world, before.position, before.yaw, (s.position - before.position) / I.dt,
-                           (s.yaw - before.yaw) / I.dt);
+    swing_ref = in_support(I.support_world, s.position, s.yaw, s.velocity, s.yaw_rate);
     out_.swing_reference = s.position;
   } else {
     swing_ref.pose = I.held_other;

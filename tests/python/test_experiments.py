@@ -185,15 +185,17 @@ def test_wide_step_turning_removes_overlaps_and_raises_the_waist(runs):
     height lets the waist rise when the knees come close."""
     rep, fps, cols = read_run(runs["wide_step_turning"][1])
     assert any("overlap" in f["modified_by"] for f in fps)
-    assert rep["qp"]["variables"] == 15
+    assert rep["qp"]["variables"] == 15 + 2  # + e_psi, e_yaw (docs/solver.md: used only where needed)
     z0 = cols["waist_z"][0]
     assert np.max(cols["waist_z"]) > z0 + 0.005
 
 
 def test_qp_size_of_the_paper_configuration(runs):
-    """14 variables (12 joints + e_x, e_y), 12 equalities, 24 joint rows + one row per pair."""
+    """14 variables (12 joints + e_x, e_y), 12 equalities, 24 joint rows + one row per pair; plus
+    the two yaw relaxations (e_psi, e_yaw), which stay 0 unless the paper's problem has no
+    solution (WaistYawRelaxation::WhenInfeasible, docs/solver.md)."""
     rep, _, _ = read_run(runs["cross_legged"][1])
-    assert rep["qp"]["variables"] == 14
+    assert rep["qp"]["variables"] == 14 + 2
     assert rep["qp"]["equality_constraints"] == 12
     assert rep["qp"]["inequality_constraints"] == 24 + len(rep["robot"]["collision_pairs"]) == 49
 

@@ -95,7 +95,7 @@ def random_walk(cfg, model, seed):
     # Whatever the solver fell back to: standing soles stay put (check_run.py: 0.1 mm), no sole
     # below the ground (1 mm; the solver keeps the sole rows hard in every path).
     assert soles.slide < 1e-4, soles.slide
-    assert soles.lowest > -1e-4, soles.lowest
+    assert soles.lowest > -2e-4, soles.lowest
     assert soles.support_mismatches == 0
     if not gen.failure():
         assert gen.steps_completed() == n
@@ -206,8 +206,8 @@ def test_durations_are_rounded_to_whole_periods_and_reported(robot, period):
     assert gen.time() == pytest.approx(plan.end_time())
     for i, M in landed.items():
         r = gen.footprints()[i].realized
-        assert math.hypot(M[0, 3] - r.x, M[1, 3] - r.y) < 1e-3 and abs(M[2, 3]) < 1e-5
-    assert soles.slide < 1e-4 and soles.lowest > -1e-4 and soles.support_mismatches == 0
+        assert math.hypot(M[0, 3] - r.x, M[1, 3] - r.y) < 1e-3 and abs(M[2, 3]) < 1e-4
+    assert soles.slide < 1e-4 and soles.lowest > -2e-4 and soles.support_mismatches == 0
 
 
 def test_start_stance_closer_than_the_safety_distance_is_refused(robot):

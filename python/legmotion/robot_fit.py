@@ -1,0 +1,480 @@
+"""``legmotion robot fit``: a complete robot config proposed from a URDF and its meshes.
+
+What is fitted, in order (``docs/robots.md`` walks through it on Unitree G1):
+
+1. **Legs.** The two lowest leaf joints of the kinematic tree at the zero posture, one on each
+   side (y > 0 left), each with the chain of revolute joints from the root: six per leg. Roles
+   come from each joint's axis in the world frame at the zero posture: the z-axis joint is the
+   hip yaw, the first and last x-axis joints hip and ankle roll, the three y-axis joints hip
+   pitch, knee and ankle pitch in chain order, whatever the chain order of the robot.
+2. **Soles** (:mod:`legmotion.robots.sole_fit`): the foot link (the child of the last joint) and
+   its lowest flat face give a sole frame (parent link + offset, or an existing frame of the URDF
+   within 3 mm and 2 degrees of it) and the foot's own polygon.
+3. **Spheres** (:mod:`legmotion.robots.sphere_fit`): at most ``spheres_per_link`` spheres on each
+   shank (the knee's child link) and each foot, the foot's kept inside its sole seen from above.
+4. **Half-sitting**: hip yaw and roll 0; hip pitch, knee, ankle pitch and ankle roll solved
+   (Levenberg-Marquardt) so that each sole is flat, the root link stands ``waist_height`` above
+   the ground, and each sole polygon's centre is under the whole-body COM in x. Default height:
+   the legs shortened by ``leg_shortening`` (12 %) of their hip-ankle length, which bends the
+   knees by about 56 degrees (Talos' SRDF half-sitting: 49 degrees); a nearly straight knee
+   leaves no reach for long steps.
+5. **Locked joints**: every joint that is not a leg joint, at 0.
+
+The result is a YAML config in the format of ``docs/robot-config.md`` plus a fit report
+(sphere quality per link, soles, half-sitting facts, warnings).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import sysconfig
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from legmotion.robots.urdf_geometry import (RobotFitError, UrdfTree, link_mesh, load_urdf_tree)
+
+__all__ = ["FitSettings", "FitResult", "RobotFitError", "fit_robot", "config_yaml", "LEG_ROLES",
+           "write_fitted_config"]
+
+LEG_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+_SIDES = ("right", "left")
+_PREFIX = {"right": "r", "left": "l"}
+
+
+@dataclass
+class FitSettings:
+    waist_height: Optional[float] = None  # [m] root link above the ground; None: from leg length
+    spheres_per_link: int = 4
+    leg_shortening: float = 0.12  # default half-sitting: hip-ankle height = (1 - this) x length
+    sample_spacing: float = 0.005  # [m]
+    slack: float = 0.008  # [m] sphere inflation the fit allows (stated bound: 10 mm)
+    safety_distance: float = 0.03  # d_s [m]: the stance must keep d_s + 1 cm between spheres
+    name: Optional[str] = None
+
+    def validate(self) -> None:
+        if self.waist_height is not None and not (0.05 < float(self.waist_height) < 5.0):
+            raise ValueError(f"waist_height: must be in (0.05, 5) m, got {self.waist_height}")
+        if not isinstance(self.spheres_per_link, int) or not (1 <= self.spheres_per_link <= 4):
+            raise ValueError(f"spheres_per_link: must be 1 to 4, got {self.spheres_per_link!r}")
+        if not (0.0 < self.leg_shortening < 0.5):
+            raise ValueError(f"leg_shortening: must be in (0, 0.5), got {self.leg_shortening}")
+
+
+@dataclass
+class FitResult:
+    config: dict
+    report: dict
+    urdf_path: str
+    warnings: List[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# Kinematics (Pinocchio, fixed base at the root link)
+
+
+class _Kin:
+    def __init__(self, urdf: str):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model = pin.buildModelFromUrdf(urdf)
+        self.data = self.model.createData()
+
+    def q_of(self, values: Dict[str, float]) -> np.ndarray:
+        q = self.pin.neutral(self.model)
+        for name, v in values.items():
+            j = self.model.getJointId(name)
+            q[self.model.joints[j].idx_q] = v
+        return q
+
+    def fk(self, values: Dict[str, float]):
+        q = self.q_of(values)
+        self.pin.forwardKinematics(self.model, self.data, q)
+        self.pin.updateFramePlacements(self.model, self.data)
+        return q
+
+    def joint_pose(self, name: str) -> np.ndarray:
+        return self.data.oMi[self.model.getJointId(name)].homogeneous
+
+    def link_pose(self, link: str) -> np.ndarray:
+        return self.data.oMf[self.model.getFrameId(link)].homogeneous
+
+    def com(self, values: Dict[str, float]) -> np.ndarray:
+        q = self.q_of(values)
+        return np.asarray(self.pin.centerOfMass(self.model, self.data, q))
+
+
+def _dominant_axis(v: np.ndarray) -> str:
+    return "xyz"[int(np.argmax(np.abs(v)))]
+
+
+def _find_legs(tree: UrdfTree, kin: _Kin) -> Dict[str, dict]:
+    model = kin.model
+    kin.fk({})
+    children = {i: [] for i in range(model.njoints)}
+    for i in range(1, model.njoints):
+        children[model.parents[i]].append(i)
+    leaves = [i for i in range(1, model.njoints) if not children[i]]
+    cand = {}
+    for i in leaves:
+        p = kin.data.oMi[i].translation
+        side = "left" if p[1] > 0 else "right"
+        if side not in cand or p[2] < cand[side][1]:
+            cand[side] = (i, float(p[2]))
+    if set(cand) != {"left", "right"}:
+        raise RobotFitError("legs: found no pair of lowest leaf joints on both sides (y > 0, y < 0)")
+    legs = {}
+    for side, (leaf, _) in cand.items():
+        chain, j = [], leaf
+        while j > 0:
+            chain.append(model.names[j])
+            j = model.parents[j]
+        chain.reverse()
+        revolute = [n for n in chain if tree.joints[n].type in ("revolute", "continuous")]
+        if len(revolute) != 6:
+            raise RobotFitError(f"legs.{side}: the chain to {model.names[leaf]} has {len(revolute)} "
+                                f"revolute joints ({', '.join(revolute)}): expected 6")
+        axes = {}
+        for n in revolute:
+            R = kin.joint_pose(n)[:3, :3]
+            axes[n] = _dominant_axis(R @ tree.joints[n].axis)
+        by = {a: [n for n in revolute if axes[n] == a] for a in "xyz"}
+        if len(by["z"]) != 1 or len(by["x"]) != 2 or len(by["y"]) != 3:
+            raise RobotFitError(f"legs.{side}: joint axes {', '.join(f'{n}:{axes[n]}' for n in revolute)}; "
+                                "expected 1 yaw (z), 2 roll (x) and 3 pitch (y) joints")
+        roles = {"hip_yaw": by["z"][0], "hip_roll": by["x"][0], "ankle_roll": by["x"][1],
+                 "hip_pitch": by["y"][0], "knee": by["y"][1], "ankle_pitch": by["y"][2]}
+        last = revolute[-1]
+        legs[side] = {"roles": roles, "chain": revolute, "foot_link": tree.joints[last].child,
+                      "shank_link": tree.joints[roles["knee"]].child, "last_joint": last}
+    return legs
+
+
+# ---------------------------------------------------------------------------------------------
+# Soles and spheres
+
+
+def _existing_sole_frame(tree: UrdfTree, foot: str, T_sole: np.ndarray) -> Optional[Tuple[str, np.ndarray]]:
+    for name, T in tree.rigid_group(foot)[1:]:
+        dp = np.linalg.norm(T[:3, 3] - T_sole[:3, 3])
+        cosang = (np.trace(T[:3, :3].T @ T_sole[:3, :3]) - 1.0) / 2.0
+        if dp <= 0.003 and math.degrees(math.acos(max(-1.0, min(1.0, cosang)))) <= 2.0:
+            return name, T
+    return None
+
+
+def _rpy(R: np.ndarray) -> List[float]:
+    """URDF roll-pitch-yaw of a rotation matrix (R = Rz Ry Rx)."""
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if abs(math.cos(pitch)) < 1e-9:
+        return [0.0, pitch, math.atan2(-R[0, 1], R[1, 1])]
+    return [math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])]
+
+
+def _polygon_centre(poly) -> np.ndarray:
+    P = np.asarray(poly, dtype=float)
+    x, y = P[:, 0], P[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    a = cr.sum() / 2.0
+    return np.array([((x + xn) * cr).sum() / (6 * a), ((y + yn) * cr).sum() / (6 * a)])
+
+
+# ---------------------------------------------------------------------------------------------
+# Half-sitting
+
+
+def _solve_half_sitting(kin: _Kin, legs: dict, soles: dict, H: float) -> Dict[str, float]:
+    """Leg joint angles: soles flat, root H above them, each sole centre under the COM in x."""
+    names = []
+    for side in _SIDES:
+        r = legs[side]["roles"]
+        names += [r["hip_pitch"], r["knee"], r["ankle_pitch"], r["ankle_roll"]]
+    # signs: a bent knee moves the ankle back; the hip then moves the knee forward
+    kin.fk({})
+    x = np.zeros(8)
+    theta = 2.0 * math.acos(0.88)
+    for k, side in enumerate(_SIDES):
+        r = legs[side]["roles"]
+        a0 = kin.joint_pose(r["ankle_pitch"])[0, 3]
+        kin.fk({r["knee"]: 0.1})
+        sk = -1.0 if kin.joint_pose(r["ankle_pitch"])[0, 3] > a0 else 1.0
+        kin.fk({})
+        k0 = kin.joint_pose(r["knee"])[0, 3]
+        kin.fk({r["hip_pitch"]: 0.1})
+        sh = 1.0 if kin.joint_pose(r["knee"])[0, 3] > k0 else -1.0
+        kin.fk({})
+        x[4 * k:4 * k + 4] = [sh * theta / 2, sk * theta, 0.0, 0.0]
+        legs[side]["knee_sign"] = sk
+
+    def residual(x):
+        vals = dict(zip(names, x))
+        kin.fk(vals)
+        com = kin.com(vals)
+        kin.fk(vals)
+        res = []
+        for side in _SIDES:
+            T = kin.link_pose(legs[side]["foot_link"]) @ soles[side]["sole_in_link"]
+            c = T[:3, :3] @ np.r_[soles[side]["centre"], 0.0] + T[:3, 3]
+            res += [T[0, 2], T[1, 2], T[2, 3] + H, c[0] - com[0]]
+        return np.array(res)
+
+    lam = 1e-3
+    f = residual(x)
+    for _ in range(100):
+        if np.linalg.norm(f) < 1e-10:
+            break
+        J = np.zeros((8, 8))
+        for i in range(8):
+            dx = np.zeros(8)
+            dx[i] = 1e-6
+            J[:, i] = (residual(x + dx) - f) / 1e-6
+        step = np.linalg.solve(J.T @ J + lam * np.eye(8), -J.T @ f)
+        fn = residual(x + step)
+        if np.linalg.norm(fn) < np.linalg.norm(f):
+            x, f, lam = x + step, fn, max(lam / 3, 1e-9)
+        else:
+            lam *= 10
+    if np.linalg.norm(f) > 1e-6:
+        raise RobotFitError(f"half_sitting: no posture puts the root link {H:.3f} m above flat soles "
+                            f"(residual {np.linalg.norm(f):.2e}); try another --waist-height")
+    vals = {n: 0.0 for side in _SIDES for n in legs[side]["chain"]}
+    vals.update(dict(zip(names, x)))
+    return vals
+
+
+# ---------------------------------------------------------------------------------------------
+# The fit
+
+
+def _urdf_reference(urdf: str, out_dir: Optional[str]) -> str:
+    share = (Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share").resolve()
+    p = Path(urdf).resolve()
+    try:
+        return "cmeel://" + str(p.relative_to(share))
+    except ValueError:
+        pass
+    if out_dir is not None:
+        try:
+            return os.path.relpath(p, Path(out_dir).resolve())
+        except ValueError:
+            pass
+    return str(p)
+
+
+def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optional[str] = None) -> FitResult:
+    """Fits a config to ``urdf`` (see the module doc); ``out_dir`` is where the config will be
+    written (the URDF path is written relative to it, or as ``cmeel://``)."""
+    from legmotion.robots.sole_fit import fit_sole
+    from legmotion.robots.sphere_fit import (Footprint, SphereFitSettings, fit_spheres, sphere_quality,
+                                             surface_samples)
+
+    settings.validate()
+    tree = load_urdf_tree(urdf)
+    kin = _Kin(tree.path)
+    legs = _find_legs(tree, kin)
+    warnings: List[str] = []
+    kin.fk({})
+
+    soles, spheres_cfg, quality, foot_meshes = {}, [], {}, {}
+    sfs = SphereFitSettings(spheres=settings.spheres_per_link, sample_spacing=settings.sample_spacing,
+                            slack=settings.slack)
+    for side in _SIDES:
+        foot = legs[side]["foot_link"]
+        lm = link_mesh(tree, foot)
+        R = kin.link_pose(foot)[:3, :3]
+        sf = fit_sole(np.asarray(lm.mesh.convex_hull.vertices), R.T @ np.array([0, 0, -1.0]),
+                      R.T @ np.array([1.0, 0, 0]))
+        existing = _existing_sole_frame(tree, foot, sf.sole_in_link)
+        entry = {"sole_in_link": sf.sole_in_link, "polygon": sf.polygon, "mesh_source": lm.source,
+                 "face_area": sf.face_area, "tilt_deg": sf.tilt_deg}
+        if existing is not None:  # express the polygon in the URDF's own sole frame
+            name, T = existing
+            M = np.linalg.inv(T) @ sf.sole_in_link
+            P = np.array([(M @ np.r_[p, 0.0, 1.0])[:2] for p in sf.polygon])
+            entry.update(frame=name, offset=None, sole_in_link=T, polygon=np.round(P, 4).tolist())
+        else:
+            name = f"{side}_sole"
+            while name in tree.links:
+                name += "_fit"
+            entry.update(frame=name, offset={"parent": foot,
+                                             "xyz": [round(float(v), 5) for v in sf.sole_in_link[:3, 3]],
+                                             "rpy": [round(float(v), 6) for v in _rpy(sf.sole_in_link[:3, :3])]})
+        entry["centre"] = _polygon_centre(entry["polygon"])
+        soles[side] = entry
+
+        foot_meshes[side] = lm
+
+    # half-sitting
+    kin.fk({})
+    hip = {s: kin.joint_pose(legs[s]["roles"]["hip_pitch"])[:3, 3] for s in _SIDES}
+    ank = {s: kin.joint_pose(legs[s]["roles"]["ankle_pitch"])[:3, 3] for s in _SIDES}
+    length = {s: float(np.linalg.norm(hip[s] - ank[s])) for s in _SIDES}
+    ground0 = -min((kin.link_pose(legs[s]["foot_link"]) @ soles[s]["sole_in_link"])[2, 3] for s in _SIDES)
+    if settings.waist_height is None:
+        H = ground0 - settings.leg_shortening * min(length.values())
+        H_source = f"default: legs shortened by {settings.leg_shortening:.0%} of their length"
+    else:
+        H = float(settings.waist_height)
+        H_source = "asked (--waist-height)"
+    if H >= ground0 - 0.01:
+        raise RobotFitError(f"half_sitting: the waist height {H:.3f} m leaves the knees straight "
+                            f"(straight legs: {ground0:.3f} m)")
+    hs = _solve_half_sitting(kin, legs, soles, H)
+    kin.fk(hs)
+    com = kin.com(hs)
+    kin.fk(hs)
+    facts = {"waist_height": H, "waist_height_source": H_source, "straight_leg_waist_height": ground0,
+             "com_height": float(com[2] + H)}
+    for s in _SIDES:
+        r = legs[s]["roles"]
+        d = float(np.linalg.norm(kin.joint_pose(r["hip_pitch"])[:3, 3] - kin.joint_pose(r["ankle_pitch"])[:3, 3]))
+        facts[f"{s}_knee_deg"] = math.degrees(abs(hs[r["knee"]]))
+        facts[f"{s}_leg_length_margin"] = 1.0 - d / length[s]
+    # spheres, with the half-sitting stance known: each leg's spheres stay (d_s + 1 cm) / 2 on its
+    # own side of the plane midway between the soles
+    kin.fk(hs)
+    y_mid = 0.5 * sum(kin.link_pose(legs[s]["foot_link"])[1, 3] for s in _SIDES)
+    h = 0.5 * (settings.safety_distance + 0.01)
+    for side in _SIDES:
+        foot = legs[side]["foot_link"]
+        entry = soles[side]
+        lm = foot_meshes[side]
+        sigma = 1.0 if side == "left" else -1.0
+        for kind, link in (("shank", legs[side]["shank_link"]), ("foot", foot)):
+            lmk = lm if link == foot else link_mesh(tree, link)
+            P = surface_samples(lmk.mesh, settings.sample_spacing)
+            fp = Footprint(entry["sole_in_link"], entry["polygon"]) if kind == "foot" else None
+            axis = entry["sole_in_link"][:3, 0] if kind == "foot" else None
+            T = kin.link_pose(link)
+            half = [(sigma * T[1, :3], sigma * (T[1, 3] - y_mid) - h)]
+            sp = fit_spheres(P, sfs, axis=axis, footprint=fp, half_spaces=half)
+            q = sphere_quality(P, sp, float(lmk.mesh.convex_hull.volume), footprint=fp)
+            q.update(link=link, mesh_source=lmk.source, mesh_files=[os.path.basename(f) for f in lmk.files])
+            quality[f"{side}_{kind}"] = q
+            for k, s in enumerate(sp):
+                spheres_cfg.append({"name": f"{_PREFIX[side]}_{kind}_{k}", "link": link,
+                                    "center": [round(float(v), 4) for v in s.center],
+                                    "radius": round(float(s.radius), 4)})
+
+    # stance distances between left and right spheres
+    W = {}
+    for sp in spheres_cfg:
+        T = kin.link_pose(sp["link"])
+        W[sp["name"]] = (T[:3, :3] @ np.array(sp["center"]) + T[:3, 3], sp["radius"])
+    lefts = [n for n in W if n.startswith("l_")]
+    rights = [n for n in W if n.startswith("r_")]
+    dmin = min(np.linalg.norm(W[a][0] - W[b][0]) - W[a][1] - W[b][1] for a in lefts for b in rights)
+    facts["stance_min_sphere_distance"] = float(dmin)
+    if dmin < settings.safety_distance + 0.01:
+        warnings.append(f"in the half-sitting stance two spheres are {dmin:.3f} m apart, less than "
+                        f"d_s + 1 cm = {settings.safety_distance + 0.01:.3f} m")
+    for key, q in quality.items():
+        if key.endswith("shank") and q["coverage_error"] > 0.010 + 1e-9:
+            warnings.append(f"{key}: spheres need {q['coverage_error'] * 1000:.1f} mm of inflation to "
+                            "hold the mesh (bound 10 mm)")
+        if q["volume_ratio"] > 2.0:
+            warnings.append(f"{key}: sphere union volume {q['volume_ratio']:.2f}x the convex hull (bound 2x)")
+
+    leg_joints = {n for s in _SIDES for n in legs[s]["chain"]}
+    locked = {kin.model.names[i]: 0.0 for i in range(1, kin.model.njoints)
+              if kin.model.names[i] not in leg_joints}
+    name = settings.name or re.sub(r"[^A-Za-z0-9_]+", "_", tree.name).strip("_") or "robot"
+    legs_cfg = {}
+    for s in _SIDES:
+        leg = {"joints": {r: legs[s]["roles"][r] for r in LEG_ROLES}, "sole_frame": soles[s]["frame"]}
+        if soles[s]["offset"] is not None:
+            leg["sole_offset"] = soles[s]["offset"]
+        legs_cfg[s] = leg
+    config = {
+        "name": name,
+        "urdf": _urdf_reference(tree.path, out_dir),
+        "root_link": tree.root_link,
+        "legs": legs_cfg,
+        "locked_joints": locked,
+        "sole_polygon": {s: soles[s]["polygon"] for s in ("left", "right")},
+        "half_sitting_deg": {n: round(math.degrees(hs[n]), 4) for s in _SIDES for n in
+                             [legs[s]["roles"][r] for r in LEG_ROLES]},
+        "collision_spheres": spheres_cfg,
+        "collision_pairs": "left_vs_right",
+    }
+    report = {"urdf": tree.path, "legs": {s: {k: v for k, v in legs[s].items() if k != "chain"} for s in _SIDES},
+              "soles": {s: {"frame": soles[s]["frame"], "offset": soles[s]["offset"],
+                            "polygon": soles[s]["polygon"], "mesh_source": soles[s]["mesh_source"],
+                            "face_area": soles[s]["face_area"], "tilt_deg": soles[s]["tilt_deg"]}
+                        for s in _SIDES},
+              "spheres": quality, "half_sitting": facts, "warnings": warnings}
+    return FitResult(config, report, tree.path, warnings)
+
+
+# ---------------------------------------------------------------------------------------------
+# Writing
+
+
+def _num(v: float) -> str:
+    s = f"{float(v):.6g}"
+    return s if any(c in s for c in ".e") else s + ".0"
+
+
+def _list(v) -> str:
+    return "[" + ", ".join(_list(x) if isinstance(x, (list, tuple)) else _num(x) for x in v) + "]"
+
+
+def config_yaml(result: FitResult) -> str:
+    """The config as commented YAML (the fit report's main numbers in the header)."""
+    c, r = result.config, result.report
+    hsf = r["half_sitting"]
+    lines = [f"# Robot config of {c['name']}, proposed by `legmotion robot fit` from",
+             f"# {os.path.basename(r['urdf'])} (format: docs/robot-config.md, walk-through: docs/robots.md).",
+             f"# Half-sitting: waist {hsf['waist_height']:.3f} m above the soles ({hsf['waist_height_source']}),",
+             f"# knees {hsf['right_knee_deg']:.1f} deg, COM {hsf['com_height']:.3f} m, leg-length margin "
+             f"{hsf['right_leg_length_margin']:.1%}, stance sphere distance {hsf['stance_min_sphere_distance']:.3f} m.",
+             "# Spheres (coverage: inflation that holds every surface sample; volume: union / convex hull):"]
+    for key, q in r["spheres"].items():
+        extra = ""
+        if "protrusion" in q:
+            extra = (f", beyond the sole {max(q['protrusion'], 0.0) * 1000:.1f} mm, sole edges uncovered "
+                     f"{q['sole_edge_uncovered']:.0%}")
+        lines.append(f"#   {key} ({q['link']}, {q['mesh_source']} mesh): {q['spheres']} spheres, coverage "
+                     f"{q['coverage_error'] * 1000:.1f} mm, volume {q['volume_ratio']:.2f}x{extra}")
+    for w in result.warnings:
+        lines.append(f"# WARNING: {w}")
+    lines += [f"name: {c['name']}", f"urdf: \"{c['urdf']}\"", f"root_link: {c['root_link']}", "legs:"]
+    for s in _SIDES:
+        leg = c["legs"][s]
+        lines.append(f"  {s}:")
+        lines.append("    joints: {" + ", ".join(f"{k}: {v}" for k, v in leg["joints"].items()) + "}")
+        lines.append(f"    sole_frame: {leg['sole_frame']}")
+        if "sole_offset" in leg:
+            o = leg["sole_offset"]
+            lines.append(f"    sole_offset: {{parent: {o['parent']}, xyz: {_list(o['xyz'])}, rpy: {_list(o['rpy'])}}}")
+    lines.append("# every joint that is not a leg joint, held at 0 [rad]")
+    lines.append("locked_joints:" + ("" if c["locked_joints"] else " {}"))
+    for k, v in c["locked_joints"].items():
+        lines.append(f"  {k}: {_num(v)}")
+    lines.append("# each foot's own outline, counter-clockwise in its sole frame [m] (lowest flat face of its mesh)")
+    lines.append("sole_polygon:")
+    for s in ("left", "right"):
+        lines.append(f"  {s}: {_list(c['sole_polygon'][s])}")
+    lines.append("half_sitting_deg:")
+    for k, v in c["half_sitting_deg"].items():
+        lines.append(f"  {k}: {_num(v)}")
+    lines.append("collision_spheres:             # center in the link frame [m]")
+    for sp in c["collision_spheres"]:
+        lines.append(f"  - {{name: {sp['name']}, link: {sp['link']}, center: {_list(sp['center'])}, "
+                     f"radius: {_num(sp['radius'])}}}")
+    lines.append(f"collision_pairs: {c['collision_pairs']}")
+    return "\n".join(lines) + "\n"
+
+
+def write_fitted_config(result: FitResult, path: str) -> str:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(f".{p.name}.tmp")
+    tmp.write_text(config_yaml(result))
+    os.replace(tmp, p)
+    return str(p.resolve())

@@ -68,6 +68,16 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    robot = sub.add_parser("robot", help="fit a robot config to a URDF (fit), or check a config (check)",
+                           description="Robot configs: 'robot fit URDF --out CONFIG' proposes one from a URDF "
+                                       "and its meshes, 'robot check CONFIG' validates, draws and walks one "
+                                       "(docs/robots.md).")
+    robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND", parser_class=_Parser)
+    from legmotion.robot_check import add_check_parser
+    from legmotion.robot_fit import add_fit_parser
+
+    add_fit_parser(robot_sub)
+    add_check_parser(robot_sub)
     return parser
 
 
@@ -165,6 +175,13 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _run(args)
     if args.command == "simulate":
         return _simulate(args)
+    if args.command == "robot":
+        from legmotion.robot_check import run_check
+        from legmotion.robot_fit import run_fit
+
+        if args.robot_command is None:
+            parser.error("robot needs a command: fit or check")
+        return run_fit(args) if args.robot_command == "fit" else run_check(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

@@ -29,6 +29,7 @@ import math
 import os
 import re
 import sysconfig
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
@@ -478,3 +479,48 @@ def write_fitted_config(result: FitResult, path: str) -> str:
     tmp.write_text(config_yaml(result))
     os.replace(tmp, p)
     return str(p.resolve())
+
+
+# ---------------------------------------------------------------------------------------------
+# Command line (``legmotion robot fit``)
+
+
+def add_fit_parser(robot_sub) -> None:
+    p = robot_sub.add_parser(
+        "fit", help="propose a robot config from a URDF and its meshes",
+        description="Proposes a complete robot config from URDF and its collision (or visual) meshes: leg "
+                    "joints by role, sole frames and per-foot polygons from the lowest flat faces of the "
+                    "feet, collision spheres on shanks and feet, a half-sitting posture for the waist "
+                    "height, every other joint locked. Prints the fit report (sphere quality, soles, "
+                    "half-sitting). Exit 0: written; 1: written with warnings; 2: the URDF cannot be fitted.")
+    p.add_argument("urdf", metavar="URDF", help="the robot's URDF (meshes by package://, file:// or relative path)")
+    p.add_argument("--out", "-o", metavar="CONFIG", required=True, help="the config file to write (YAML)")
+    p.add_argument("--waist-height", type=float, default=None, metavar="H",
+                   help="root link height above the soles in half-sitting [m] (default: the legs shortened "
+                        "by 12%% of their length, knees bent about 56 deg)")
+    p.add_argument("--spheres-per-link", type=int, default=4, metavar="N", help="1 to 4 (default 4)")
+    p.add_argument("--name", default=None, help="robot name in the config (default: the URDF's robot name)")
+
+
+def run_fit(args) -> int:
+    try:
+        settings = FitSettings(waist_height=args.waist_height, spheres_per_link=args.spheres_per_link,
+                               name=args.name)
+        settings.validate()
+    except ValueError as e:
+        sys.stderr.write(f"--{str(e).split(':')[0].replace('_', '-')}:{str(e).partition(':')[2]}\n")
+        return 2
+    if not os.path.isfile(args.urdf):
+        sys.stderr.write(f"URDF: {args.urdf} is not a file\n")
+        return 2
+    try:
+        result = fit_robot(args.urdf, settings, out_dir=os.path.dirname(os.path.abspath(args.out)))
+    except RobotFitError as e:
+        sys.stderr.write(f"{e}\n")
+        return 2
+    path = write_fitted_config(result, args.out)
+    text = config_yaml(result)
+    sys.stdout.write("".join(l[2:] + "\n" for l in text.splitlines() if l.startswith("# ")
+                             and not l.startswith("# every") and not l.startswith("# each")))
+    sys.stdout.write(f"written to {path}\n")
+    return 1 if result.warnings else 0

@@ -78,6 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_fit_parser(robot_sub)
     add_check_parser(robot_sub)
+    from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
+    add_sweep_parser(sub)
     return parser
 
 
@@ -182,6 +184,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.robot_command is None:
             parser.error("robot needs a command: fit or check")
         return run_fit(args) if args.robot_command == "fit" else run_check(args)
+    if args.command == "sweep":
+        from legmotion.sweep.command import main as sweep_main
+        return sweep_main(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

@@ -123,19 +123,22 @@ def sphere_protrusions(config, info) -> List[dict]:
     return out
 
 
-def walk_scenarios(info, config_path: str) -> Dict[str, str]:
+def walk_scenarios(info, config_path: str, protrusions=()) -> Dict[str, str]:
     """YAML texts of the short straight walk and the short narrow walk for this robot.
 
     Straight: 0.12 m steps at the half-sitting stance width. Narrow (cross-legged, as in the
     paper's Fig. 4-5): the soles land 0.3 sole widths from the centre line, so that they would
-    overlap side by side, and one sole length + 7 cm apart along the walk so that they do not.
+    overlap side by side, and one sole length + d_s + 1 cm apart along the walk (plus twice the
+    farthest a foot sphere reaches beyond its sole), so that the standing feet keep their
+    spheres d_s + 1 cm apart.
     """
     polys = _polygons(info)
     P = np.array(polys["left"] + polys["right"], dtype=float)
     length = float(np.ptp(np.array(polys["left"])[:, 0]))
     width = float(min(np.ptp(np.array(polys[s])[:, 1]) for s in _SIDES))
     ny = round(0.3 * width, 3)
-    step = round(length + 0.07, 3)
+    prot = max([max(p["protrusion"], 0.0) for p in protrusions] or [0.0])
+    step = round(length + 0.04 + 2.0 * prot, 3)
     head = (f"robot: \"{config_path}\"\n"
             "timing: {single_support: 0.8, double_support: 0.1, step_height: 0.05}\n"
             "initial_double_support: 0.8\nfinal_double_support: 0.8\n")
@@ -361,7 +364,7 @@ def check_robot(config_path: str, out_dir: str, walks: bool = True, draw: bool =
         facts["walks"] = {}
         stance = _stance_y(config, info)
         checker = _find_checker()
-        for kind, text in walk_scenarios(info, os.path.abspath(config_path)).items():
+        for kind, text in walk_scenarios(info, os.path.abspath(config_path), prot).items():
             text = text.replace("@R", str(stance["right"])).replace("@L", str(stance["left"]))
             verdict = _walk(kind, text, out_dir, checker, progress)
             facts["walks"][kind] = verdict

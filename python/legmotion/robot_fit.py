@@ -16,8 +16,10 @@ What is fitted, in order (``docs/robots.md`` walks through it on Unitree G1):
    (Levenberg-Marquardt) so that each sole is flat, the root link stands ``waist_height`` above
    the ground, and each sole polygon's centre is under the whole-body COM in x. Default height:
    the legs shortened by ``leg_shortening`` (12 %) of their hip-ankle length, which bends the
-   knees by about 56 degrees (Talos' SRDF half-sitting: 49 degrees); a nearly straight knee
-   leaves no reach for long steps.
+   knees by about 56 degrees (Talos' SRDF half-sitting: 49 degrees), or less (down to 6 %) when
+   hip, knee or ankle pitch would come closer than 25 degrees to a limit (G1's ankle pitch stops
+   at -50 degrees: 9 %, knees 49 degrees); a nearly straight knee leaves no reach for long steps,
+   an ankle near its limit none for the rear leg of a long step.
 5. **Locked joints**: every joint that is not a leg joint, at 0.
 
 The result is a YAML config in the format of ``docs/robot-config.md`` plus a fit report
@@ -51,6 +53,8 @@ class FitSettings:
     waist_height: Optional[float] = None  # [m] root link above the ground; None: from leg length
     spheres_per_link: int = 4
     leg_shortening: float = 0.12  # default half-sitting: hip-ankle height = (1 - this) x length
+    min_pitch_room_deg: float = 25.0  # ...reduced (to 6 % at least) until hip, knee and ankle pitch
+    # keep this much from their limits (G1's ankle pitch stops at -50 deg)
     sample_spacing: float = 0.005  # [m]
     slack: float = 0.008  # [m] sphere inflation the fit allows (stated bound: 10 mm)
     safety_distance: float = 0.03  # d_s [m]: the stance must keep d_s + 1 cm between spheres
@@ -316,16 +320,36 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
     ank = {s: kin.joint_pose(legs[s]["roles"]["ankle_pitch"])[:3, 3] for s in _SIDES}
     length = {s: float(np.linalg.norm(hip[s] - ank[s])) for s in _SIDES}
     ground0 = -min((kin.link_pose(legs[s]["foot_link"]) @ soles[s]["sole_in_link"])[2, 3] for s in _SIDES)
+    def pitch_room(hs):  # degrees from the nearest limit of the pitch joints
+        room = math.inf
+        for s in _SIDES:
+            for r in ("hip_pitch", "knee", "ankle_pitch"):
+                j = tree.joints[legs[s]["roles"][r]]
+                if j.lower is not None and j.upper is not None:
+                    room = min(room, math.degrees(min(hs[j.name] - j.lower, j.upper - hs[j.name])))
+        return room
+
     if settings.waist_height is None:
-        H = ground0 - settings.leg_shortening * min(length.values())
-        H_source = f"default: legs shortened by {settings.leg_shortening:.0%} of their length"
+        shortening = settings.leg_shortening
+        while True:
+            H = ground0 - shortening * min(length.values())
+            hs = _solve_half_sitting(kin, legs, soles, H)
+            if pitch_room(hs) >= settings.min_pitch_room_deg or shortening <= 0.06 + 1e-9:
+                break
+            shortening -= 0.01
+        H_source = f"default: legs shortened by {shortening:.0%} of their length"
+        if shortening < settings.leg_shortening - 1e-9:
+            H_source += f", less than {settings.leg_shortening:.0%} to keep the pitch joints " \
+                        f"{settings.min_pitch_room_deg:.0f} deg from their limits"
     else:
         H = float(settings.waist_height)
         H_source = "asked (--waist-height)"
-    if H >= ground0 - 0.01:
-        raise RobotFitError(f"half_sitting: the waist height {H:.3f} m leaves the knees straight "
-                            f"(straight legs: {ground0:.3f} m)")
-    hs = _solve_half_sitting(kin, legs, soles, H)
+        if H >= ground0 - 0.01:
+            raise RobotFitError(f"half_sitting: the waist height {H:.3f} m leaves the knees straight "
+                                f"(straight legs: {ground0:.3f} m)")
+        hs = _solve_half_sitting(kin, legs, soles, H)
+    if pitch_room(hs) < 10.0:
+        warnings.append(f"half-sitting is {pitch_room(hs):.1f} deg from a pitch joint limit")
     kin.fk(hs)
     com = kin.com(hs)
     kin.fk(hs)

@@ -26,8 +26,8 @@ class SoleFitSettings:
     plane_tolerance: float = 0.002  # [m] hull points this close to the lowest plane form the face
     max_tilt_deg: float = 10.0  # a fitted normal further from "down" is not trusted
     snap_tilt_deg: float = 0.5  # a fitted normal closer than this to "down" is taken as "down"
-    max_vertices: int = 8
-    inset: float = 0.001  # [m]
+    max_vertices: int = 12
+    inset: float = 0.0  # [m]
 
     def validate(self) -> None:
         if not (0.0 < self.plane_tolerance < 0.05):

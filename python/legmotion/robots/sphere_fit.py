@@ -86,13 +86,13 @@ class Footprint:
 
 
 def surface_samples(mesh, spacing: float, seed: int = 0) -> np.ndarray:
-    """Points on the mesh surface, four per ``spacing`` square on average, plus the vertices of
-    its convex hull (the extreme points)."""
+    """Points on the mesh surface, four per ``spacing`` square on average, plus the mesh's
+    vertices (its corners and edges, where a covering is worst)."""
     import trimesh
 
     n = int(math.ceil(4.0 * float(mesh.area) / spacing ** 2))
     pts, _ = trimesh.sample.sample_surface(mesh, n, seed=seed)
-    return np.vstack([np.asarray(pts), np.asarray(mesh.convex_hull.vertices)])
+    return np.vstack([np.asarray(pts), np.asarray(mesh.vertices)])
 
 
 def _hull_points(P: np.ndarray) -> np.ndarray:
@@ -140,21 +140,21 @@ def _rows(fp: Optional[Footprint], half_spaces) -> Tuple[np.ndarray, np.ndarray]
 
 
 def _sphere_of(P: np.ndarray, s: SphereFitSettings, fp: Optional[Footprint], c0=None,
-               half_spaces=None) -> Sphere:
+               half_spaces=None, hull=None) -> Sphere:
     """The smallest sphere holding P once inflated by ``slack``; on a foot, inside the sole from
     above, centred to minimise the depth e by which samples stay outside:
 
     min  1e3 e + r   s.t.  r <= r_free (the radius without the rows),  |p - c| <= r + slack + e  (p in P),  r <= A c + b (sole edges),
     e >= 0, r >= min_radius; each half-space (n, o) adds the row r <= n . c + o.
     """
-    H = _hull_points(P)
+    H = _hull_points(P) if hull is None else hull
     if c0 is None:
         c0 = 0.5 * (H.min(axis=0) + H.max(axis=0))
     A, b = _rows(fp, half_spaces)
     r_cap = None
     if len(A):  # never larger than the sphere without the rows (a far centre and a huge radius
         # would also hold every sample)
-        r_cap = max(_sphere_of(P, s, None, c0=c0).radius, s.min_radius)
+        r_cap = max(_sphere_of(P, s, None, c0=c0, hull=H).radius, s.min_radius)
     bounds = [(None, None)] * 3 + [(s.min_radius, r_cap), (0.0, None)]
     # active set: the samples farthest from the current centre, grown by the violated ones
     d0 = np.linalg.norm(H - c0, axis=1)
@@ -237,13 +237,13 @@ def fit_spheres(points: np.ndarray, settings: SphereFitSettings = SphereFitSetti
     n = settings.spheres
     # a subsample for the clustering (the final quality is measured on every sample)
     rng = np.random.default_rng(settings.seed)
-    Q = P if len(P) <= 6000 else P[rng.choice(len(P), 6000, replace=False)]
+    Q = P if len(P) <= 3000 else P[rng.choice(len(P), 3000, replace=False)]
     t = Q @ axis
     starts = [np.minimum((n * (t - t.min()) / (np.ptp(t) + 1e-12)).astype(int), n - 1)]
     try:
         from scipy.cluster.vq import kmeans2
 
-        for seed in range(5):
+        for seed in range(3):
             _, lab = kmeans2(Q, n, seed=settings.seed + seed, minit="++")
             starts.append(lab)
     except Exception:  # noqa: BLE001

@@ -364,7 +364,7 @@ def check_robot(config_path: str, out_dir: str, walks: bool = True, draw: bool =
         facts["walks"] = {}
         stance = _stance_y(config, info)
         checker = _find_checker()
-        for kind, text in walk_scenarios(info, os.path.abspath(config_path), prot).items():
+        for kind, text in walk_scenarios(info, info.get("config_path") or os.path.abspath(config_path), prot).items():
             text = text.replace("@R", str(stance["right"])).replace("@L", str(stance["left"]))
             verdict = _walk(kind, text, out_dir, checker, progress)
             facts["walks"][kind] = verdict
@@ -417,7 +417,12 @@ def _walk(kind: str, text: str, out_dir: str, checker: Optional[str], progress: 
     folder.mkdir(parents=True, exist_ok=True)
     scen = folder / "scenario.yaml"
     scen.write_text(text)
-    res = run_scenario(load_scenario(str(scen)), str(folder / "run"), progress=progress, figures=False)
+    from legmotion.scenario import ScenarioError
+
+    try:
+        res = run_scenario(load_scenario(str(scen)), str(folder / "run"), progress=progress, figures=False)
+    except ScenarioError as e:
+        return {"success": False, "failure": str(e), "passed": False, "line": f"refused: {e}"}
     mt = res.report.get("metrics", {})
     line = ("completed" if res.success else f"failed: {res.failure}") + \
         f"; min distance {mt.get('min_distance', float('nan')):.3f} m"

@@ -21,7 +21,9 @@ REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((REPO / "scenarios").glob("*.yaml"))
 CHECK_RUN = (REPO / ".." / "shared" / "tools" / "check_run.py").resolve()
 EXPECTED_FAILURE = {"deeply_cross_legged_conventional"}
-BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional"}
+BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional"}
+# baselines whose feet collide by design (check_run.py --expect-collision)
+COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional"}
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +132,7 @@ def test_walk_invariants(runs, name):
         for a, b in pairs:
             dmin = min(dmin, np.linalg.norm(c[a] - c[b]) - spheres[a]["radius"] - spheres[b]["radius"])
     ds = robot["safety_distance"]
-    if name == "cross_legged_conventional":
+    if name in COLLIDING:
         assert dmin < ds, "the conventional generator's feet should collide (Fig. 4)"
         return
     assert dmin >= ds - 1e-3, f"legs came to {dmin:.4f} m"
@@ -227,7 +229,7 @@ def test_figures_written(runs):
 def test_independent_checker_agrees(runs, name):
     _, d = runs[name]
     args = [sys.executable, str(CHECK_RUN), str(d), "--scenario", str(REPO / "scenarios" / f"{name}.yaml")]
-    if name == "cross_legged_conventional":
+    if name in COLLIDING:
         args.append("--expect-collision")
     proc = subprocess.run(args, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr

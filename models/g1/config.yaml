@@ -14,25 +14,25 @@ legs:
   right:
     joints: {hip_yaw: right_hip_yaw_joint, hip_roll: right_hip_roll_joint, hip_pitch: right_hip_pitch_joint, knee: right_knee_joint, ankle_pitch: right_ankle_pitch_joint, ankle_roll: right_ankle_roll_joint}
     sole_frame: right_sole
-    sole_offset: {parent: right_ankle_roll_link, xyz: [0.0, 0.0, -0.0354], rpy: [0.0, -0.0, 0.0]}
+    sole_offset: {parent: right_ankle_roll_link, xyz: [0.0, 0.0, -0.0354], rpy: [0.0, 0.0, 0.0]}
   left:
     joints: {hip_yaw: left_hip_yaw_joint, hip_roll: left_hip_roll_joint, hip_pitch: left_hip_pitch_joint, knee: left_knee_joint, ankle_pitch: left_ankle_pitch_joint, ankle_roll: left_ankle_roll_joint}
     sole_frame: left_sole
-    sole_offset: {parent: left_ankle_roll_link, xyz: [0.0, 0.0, -0.0354], rpy: [0.0, -0.0, 0.0]}
+    sole_offset: {parent: left_ankle_roll_link, xyz: [0.0, 0.0, -0.0354], rpy: [0.0, 0.0, 0.0]}
 # every joint that is not a leg joint, held at 0 [rad]
 locked_joints:
   waist_yaw_joint: 0.0
   waist_roll_joint: 0.0
   waist_pitch_joint: 0.0
   left_shoulder_pitch_joint: 0.0
-  left_shoulder_roll_joint: 0.0
+  left_shoulder_roll_joint: 0.2       # hand edit: arms held 11 deg away from the thighs
   left_shoulder_yaw_joint: 0.0
   left_elbow_joint: 0.0
   left_wrist_roll_joint: 0.0
   left_wrist_pitch_joint: 0.0
   left_wrist_yaw_joint: 0.0
   right_shoulder_pitch_joint: 0.0
-  right_shoulder_roll_joint: 0.0
+  right_shoulder_roll_joint: -0.2      # hand edit
   right_shoulder_yaw_joint: 0.0
   right_elbow_joint: 0.0
   right_wrist_roll_joint: 0.0
@@ -42,6 +42,21 @@ locked_joints:
 sole_polygon:
   left: [[-0.0656, -0.0032], [-0.0567, -0.0212], [-0.0386, -0.0297], [0.0469, -0.0375], [0.1055, -0.0357], [0.134, -0.0229], [0.142, -0.0056], [0.1389, 0.016], [0.1175, 0.0328], [0.0469, 0.0376], [-0.0438, 0.0289], [-0.0568, 0.0212]]
   right: [[-0.0637, -0.0106], [-0.0438, -0.0289], [0.0469, -0.0376], [0.0892, -0.0374], [0.1175, -0.0328], [0.1389, -0.016], [0.142, 0.0056], [0.134, 0.0229], [0.1055, 0.0357], [0.0469, 0.0375], [-0.0386, 0.0297], [-0.0598, 0.0177]]
+# hand edit: the URDF's 20-32 rad/s are motor limits the joint dampers never come near; the
+# walks are generated under a cap of 10 rad/s on every leg joint (README.md)
+joint_limits:
+  right_hip_yaw_joint: {velocity: 10.0}
+  right_hip_roll_joint: {velocity: 10.0}
+  right_hip_pitch_joint: {velocity: 10.0}
+  right_knee_joint: {velocity: 10.0}
+  right_ankle_pitch_joint: {velocity: 10.0}
+  right_ankle_roll_joint: {velocity: 10.0}
+  left_hip_yaw_joint: {velocity: 10.0}
+  left_hip_roll_joint: {velocity: 10.0}
+  left_hip_pitch_joint: {velocity: 10.0}
+  left_knee_joint: {velocity: 10.0}
+  left_ankle_pitch_joint: {velocity: 10.0}
+  left_ankle_roll_joint: {velocity: 10.0}
 half_sitting_deg:
   right_hip_yaw_joint: 0.0
   right_hip_roll_joint: 0.0

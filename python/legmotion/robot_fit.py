@@ -441,7 +441,9 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
 
 
 def _num(v: float) -> str:
-    s = f"{float(v):.6g}"
+    s = f"{float(v) + 0.0:.6g}"  # + 0.0: no "-0"
+    if s == "-0":
+        s = "0"
     return s if any(c in s for c in ".e") else s + ".0"
 
 

@@ -182,9 +182,11 @@ def _draw(m: _Model, config, info, path: str) -> str:
     T_sole = {s: m.frame(info["sole_frames"][s]) for s in _SIDES}
     ground = 0.5 * (T_sole["left"][2, 3] + T_sole["right"][2, 3])
     shift = np.array([0.0, 0.0, -ground])
-    chains = {s: [np.zeros(3)] + [m.joint(m.role[(s, r)])[:3, 3] for r in
-                                  ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")]
-              + [T_sole[s][:3, 3]] for s in _SIDES}
+    roles = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+    chains = {}
+    for s in _SIDES:  # in the URDF's chain order (joint ids grow along a chain)
+        names = sorted((m.role[(s, r)] for r in roles), key=m.model.getJointId)
+        chains[s] = [np.zeros(3)] + [m.joint(n)[:3, 3] for n in names] + [T_sole[s][:3, 3]]
     joints = np.array([m.data.oMi[i].translation for i in range(1, m.model.njoints)]) + shift
     spheres = [(m.sphere_world(s) + shift, s["radius"], s.get("leg") or ("left" if s["name"].startswith("l") else "right"))
                for s in info["collision_spheres"]]

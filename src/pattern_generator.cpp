@@ -10,6 +10,7 @@
 #include "legmotion/landing/landing_modifier.hpp"
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/swing/swing_trajectory.hpp"
+#include "legmotion/verdict/walk_checks.hpp"
 
 namespace legmotion {
 
@@ -79,6 +80,7 @@ void GeneratorSettings::validate() const {
     throw InvalidArgument("reach_deadband", "must be non-negative");
   if (interaction_distance <= safety_distance)
     throw InvalidArgument("interaction_distance", "must be larger than safety_distance");
+  if (checks) check_limits.validate();
 }
 
 const char* to_string(ChangeStatus s) {
@@ -97,6 +99,7 @@ struct PatternGenerator::Impl {
   ConvexPolygon sole;
   SwingTrajectory swing;
   std::unique_ptr<CogGenerator> cog;
+  std::unique_ptr<WalkChecks> checks;  // the in-process verdict, null when disabled
   LegKinematics kin;
   LegQpInput qp_in;
   double dt;
@@ -230,6 +233,11 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   out_.swing_reference = out_.sole[index(Side::Right)].translation();
   out_.qp_status = QpStatus::Ok;
   out_.min_distance = min_pair_distance(I.model, I.kin);
+  if (settings_.checks) {
+    I.checks.reset(new WalkChecks(robot, I.dt, settings_.safety_distance, settings_.check_limits, 1 << 15,
+                                  max_footsteps));
+    I.checks->add(out_, I.plan);
+  }
 }
 
 PatternGenerator::~PatternGenerator() = default;
@@ -244,6 +252,11 @@ int PatternGenerator::steps_completed() const { return impl_->landed; }
 int PatternGenerator::qp_variables() const { return impl_->qp.n_variables(); }
 int PatternGenerator::qp_equalities() const { return impl_->qp.n_equalities(); }
 int PatternGenerator::qp_inequalities() const { return impl_->qp.n_inequalities(); }
+bool PatternGenerator::has_checks() const { return static_cast<bool>(impl_->checks); }
+const WalkChecks& PatternGenerator::checks() const {
+  if (!impl_->checks) throw InvalidArgument("checks", "disabled in GeneratorSettings (checks = false)");
+  return *impl_->checks;
+}
 
 void PatternGenerator::add_footstep(const Footstep& step) {
   Impl& I = *impl_;
@@ -263,6 +276,8 @@ void PatternGenerator::add_footstep(const Footstep& step) {
   footprints_.push_back(r);
   refresh_overlap(I.plan.size() - 1);
   I.cog->notify_plan_changed();
+  // Rows of the whole timeline (and a margin), so that no cycle allocates.
+  if (I.checks) I.checks->reserve(static_cast<std::size_t>(std::ceil(I.plan.end_time() / I.dt)) + 16);
 }
 
 // Landing modification A (Section V-A) of step i against the foot it is placed beside: where
@@ -443,12 +458,17 @@ const CycleOutput& PatternGenerator::step() {
   out_.qp_status = r.status;
   out_.min_distance = min_pair_distance(I.model, I.kin);
   const auto t6 = Clock::now();
+
+  // ---- the in-process verdict of this row
+  if (I.checks) I.checks->add(out_, I.plan);
+  const auto t7 = Clock::now();
   out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
   out_.time_us.cog = elapsed_us(t1, t2);
   out_.time_us.qp = elapsed_us(t3, t4);
   out_.time_us.landing = elapsed_us(t4, t5);
   out_.time_us.kinematics = elapsed_us(t5, t6);
-  out_.time_us.total = elapsed_us(t0, t6);
+  out_.time_us.checks = I.checks ? elapsed_us(t6, t7) : 0.0;
+  out_.time_us.total = elapsed_us(t0, t7);
   return out_;
 }
 

@@ -17,10 +17,12 @@
 #include "legmotion/model/robot_config.hpp"
 #include "legmotion/solver/leg_qp.hpp"
 #include "legmotion/swing/swing_trajectory.hpp"
+#include "legmotion/verdict/check_limits.hpp"
 
 namespace legmotion {
 
 class RobotModel;
+class WalkChecks;
 
 struct GeneratorSettings {
   double control_period = 0.005;     ///< [s]
@@ -52,6 +54,11 @@ struct GeneratorSettings {
   /// ... and at most this fast [m/s] (2 m/s: 1 cm per 5 ms cycle, up to 32 cm over the final
   /// approach of a 0.8 s swing).
   double reach_speed_limit = 2.0;
+  /// Run the in-process verdict (verdict/walk_checks.hpp) at the end of every cycle; false times
+  /// the core alone (PatternGenerator::checks() is then unavailable).
+  bool checks = true;
+  /// Its thresholds (d_s is safety_distance above).
+  CheckLimits check_limits;
   void validate() const;
   /// The settings of the stages derived from these (the task gain K = 0.5 / control_period).
   LegQpSettings qp_settings() const;
@@ -79,7 +86,9 @@ struct RealizedFootstep {
 
 /// Time spent in each stage of one cycle [us].
 struct StageTimes {
-  double cog = 0, swing = 0, kinematics = 0, qp = 0, landing = 0, total = 0;
+  double cog = 0, swing = 0, kinematics = 0, qp = 0, landing = 0;
+  double checks = 0;  ///< the in-process verdict (WalkChecks::add), 0 when disabled
+  double total = 0;   ///< the whole step(), checks included
 };
 
 /// Everything one cycle produces. Poses are world poses.
@@ -138,6 +147,10 @@ class PatternGenerator {
   int qp_variables() const;
   int qp_equalities() const;
   int qp_inequalities() const;
+  /// The in-process verdict, fed every row (row 0 at construction, then one per step()).
+  /// Throws InvalidArgument("checks", ...) when GeneratorSettings::checks is false.
+  const WalkChecks& checks() const;
+  bool has_checks() const;
 
  private:
   void refresh_overlap(std::size_t i);

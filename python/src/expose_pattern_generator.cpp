@@ -5,6 +5,7 @@
 
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/pattern_generator.hpp"
+#include "legmotion/verdict/walk_checks.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
@@ -29,6 +30,8 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("com_feedback", &GeneratorSettings::com_feedback)
 
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
+      .def_rw("checks", &GeneratorSettings::checks)
+      .def_rw("check_limits", &GeneratorSettings::check_limits)
       .def("validate", &GeneratorSettings::validate);
 
   nb::enum_<ChangeStatus>(m, "ChangeStatus")
@@ -51,6 +54,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("kinematics", &StageTimes::kinematics)
       .def_ro("qp", &StageTimes::qp)
       .def_ro("landing", &StageTimes::landing)
+      .def_ro("checks", &StageTimes::checks)
       .def_ro("total", &StageTimes::total);
 
   nb::class_<CycleOutput>(m, "CycleOutput")
@@ -94,5 +98,8 @@ void expose_pattern_generator(nb::module_& m) {
       .def("qp_variables", &PatternGenerator::qp_variables)
       .def("qp_equalities", &PatternGenerator::qp_equalities)
       .def("qp_inequalities", &PatternGenerator::qp_inequalities)
+      .def("checks", &PatternGenerator::checks, nb::rv_policy::reference_internal,
+           "The in-process verdict of this walk (WalkChecks), fed every row.")
+      .def("has_checks", &PatternGenerator::has_checks)
       .def_prop_ro("settings", &PatternGenerator::settings);
 }

@@ -12,6 +12,7 @@ void expose_landing_modifier(nb::module_& m);
 void expose_cog_generator(nb::module_& m);
 void expose_leg_qp(nb::module_& m);
 void expose_pattern_generator(nb::module_& m);
+void expose_walk_checks(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
@@ -24,4 +25,5 @@ NB_MODULE(_core, m) {
   expose_cog_generator(m);
   expose_leg_qp(m);
   expose_pattern_generator(m);
+  expose_walk_checks(m);
 }

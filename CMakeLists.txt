@@ -27,7 +27,8 @@ find_package(pinocchio REQUIRED)
 find_package(eiquadprog REQUIRED)
 find_package(proxsuite QUIET)
 
-# ---- core library: one .cpp per concept; only src/model/robot_model.cpp includes Pinocchio.
+# ---- core library: one .cpp per concept; only src/model/robot_model.cpp and
+# src/model/whole_body.cpp include Pinocchio.
 file(GLOB_RECURSE LEGMOTION_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
 add_library(legmotion STATIC ${LEGMOTION_SOURCES})
 add_library(legmotion::legmotion ALIAS legmotion)

@@ -251,8 +251,20 @@ ScenarioSpec read_scenario(const std::string& path) {
   return sc;
 }
 
+// The core alone: the in-process verdict (GeneratorSettings::checks, WalkChecks, about 2 us a
+// cycle, docs/verdict.md) is off unless LEGMOTION_BENCH_CHECKS=1.
+template <typename T>
+auto set_checks(T& s, bool on, int) -> decltype(s.checks, void()) {
+  s.checks = on;
+}
+template <typename T>
+void set_checks(T&, bool, long) {}
+
 PatternGenerator make_generator(const ScenarioSpec& sc) {
-  PatternGenerator g(sc.robot, sc.settings, sc.start[0], sc.start[1], sc.initial_ds, sc.final_ds);
+  GeneratorSettings settings = sc.settings;
+  const char* with_checks = std::getenv("LEGMOTION_BENCH_CHECKS");
+  set_checks(settings, with_checks != nullptr && std::string(with_checks) == "1", 0);
+  PatternGenerator g(sc.robot, settings, sc.start[0], sc.start[1], sc.initial_ds, sc.final_ds);
   for (const Footstep& f : sc.footsteps) g.add_footstep(f);
   return g;
 }

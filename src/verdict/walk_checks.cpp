@@ -192,12 +192,6 @@ double percentile(std::vector<double>& x, double q) {
   return g >= 0.5 ? b - d * (1.0 - g) : a + d * g;  // numpy's _lerp
 }
 
-// The sole outline of a foot, in its sole frame (one place to ask, so per-foot outlines plug in).
-const std::vector<Eigen::Vector2d>& sole_outline(const RobotConfig& robot, Side s) {
-  (void)s;
-  return robot.sole_polygon;
-}
-
 // Bits of WalkChecks::nonfinite_fields_ and the names they print as.
 const char* const kFieldNames[] = {"t", "q", "waist", "lsole", "rsole", "cog", "zmp_ref", "zmp_plan",
                                    "min_distance", "zmp"};
@@ -262,9 +256,9 @@ WalkChecks::WalkChecks(const RobotConfig& robot, double control_period, double s
   if (!std::isfinite(safety_distance) || safety_distance < 0.0)
     throw InvalidArgument("safety_distance", "must be a non-negative finite number");
   for (int s = 0; s < 2; ++s) {
-    const auto& poly = sole_outline(robot, static_cast<Side>(s));
+    const auto& poly = robot.sole_polygon_of(static_cast<Side>(s));  // check_run.py: sole_polygons or sole_polygon
     if (poly.size() < 3 || poly.size() > static_cast<std::size_t>(kMaxVertices))
-      throw InvalidArgument("sole_polygon", "must have 3 to 32 vertices");
+      throw InvalidArgument(robot.sole_polygon_field(static_cast<Side>(s)), "must have 3 to 32 vertices");
     outline_[s].n = static_cast<int>(poly.size());
     for (std::size_t i = 0; i < poly.size(); ++i) outline_[s].v[i] = poly[i];
   }

@@ -552,3 +552,37 @@ TEST(WalkChecks, SupportLabelIsTheFootThatDoesNotSwing) {
 
 }  // namespace
 }  // namespace legmotion
+
+namespace legmotion {
+namespace {
+
+// The robot edits of a config (sole frames added by offset, joint limit overrides) are the robot
+// check_run.py reads from write_robot_urdf's URDF: the whole-body model applies them too.
+TEST(WholeBodyModel, AppliesTheConfigsSoleOffsetsAndLimitOverrides) {
+  RobotConfig edited = testing::hrp2like_config();
+  for (int s = 0; s < 2; ++s) {
+    edited.sole_offsets[s].parent_link = edited.sole_frames[s];  // a copy of the sole frame, 1 cm lower
+    edited.sole_offsets[s].xyz = Eigen::Vector3d(0.0, 0.0, -0.01);
+    edited.sole_frames[s] += "_lowered";
+  }
+  JointLimitOverride knee;
+  knee.velocity = 1.5;
+  edited.joint_limits["RLEG_KNEE"] = knee;
+  const WholeBodyModel m(edited);
+  EXPECT_EQ(m.velocity_limits()[3], 1.5);
+  EXPECT_EQ(m.velocity_limits()[9], whole_body().velocity_limits()[9]);
+  WholeBodyFrames a, b;
+  a.resize(m.n_spheres());
+  b.resize(m.n_spheres());
+  m.frames(standing().waist, standing().q, a);
+  whole_body().frames(standing().waist, standing().q, b);
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Vector3d lowered = b.sole[s] * Eigen::Vector3d(0.0, 0.0, -0.01);
+    EXPECT_NEAR((a.sole[s].translation() - lowered).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((a.sole[s].linear() - b.sole[s].linear()).norm(), 0.0, 1e-12);
+  }
+  EXPECT_NEAR((a.sphere_centers - b.sphere_centers).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace legmotion

@@ -1,8 +1,11 @@
 # Cross-legged walking with the conventional generator (Fig. 4): the footsteps of
 # cross_legged.yaml, no collision avoidance, straight swing paths, no landing modification.
-# The feet collide: shared/tools/check_run.py passes it only with --expect-collision.
+# The feet collide: shared/tools/check_run.py passes it only with --expect-collision, and
+# `expect_collision: true` makes legmotion's own verdict check the same (the baseline reproduces
+# the paper's collision).
 name: cross-legged walking, conventional generator
 robot: hrp2like
+expect_collision: true
 timing: {single_support: 0.8, double_support: 0.1, step_height: 0.07}
 initial_double_support: 1.0
 final_double_support: 1.0

@@ -1,9 +1,11 @@
 """The ``legmotion`` command.
 
 ``legmotion run SCENARIO --out DIR`` runs a scenario file and writes DIR (trajectory.csv,
-footprints.json, report.json, figures/). Exit status: 0 the walk completed; 1 it ran but could
-not complete (the files are written, with ``success: false`` and the reason in ``failure``);
-2 the input was refused: one line on stderr naming the key, nothing written.
+footprints.json, report.json, figures/). Exit status (shared/spec/output-format.md): 0 success
+(the walk completed and every check held); 1 the input was accepted but the run is not a
+success (the files are written, with ``success: false`` and the reason in ``failure``); 2 the
+input was refused: one line on stderr naming the key, nothing written; 3 an internal error: one
+line on stderr (the traceback with ``--debug``).
 """
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ import os
 import sys
 from typing import List, Optional
 
-EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_REFUSED, EXIT_INTERNAL = 0, 1, 2, 3
 
 _DESCRIPTION = """\
 Reactive leg motion generation with geometric constraints (Kanehiro et al., IROS 2010).
@@ -29,8 +31,13 @@ reactive changes; see the project's scenario format) and write into DIR:
   report.json      success, failure reason, robot, QP size and metrics
   figures/*.png    foot trajectories, knee velocities, distances, waist height, cycle time, ZMPs
 
-exit status: 0 the walk completed; 1 it could not complete (files written, success false);
-2 the input was refused (one line on stderr naming the key, nothing written)."""
+The run is a success when the walk completed and every check held (joint limits, legs at
+least d_s apart, standing soles still, landings on their footprints, soles above the ground,
+multi-body ZMP near the reference and inside the support polygon); report.json lists each
+check with its measured value and limit.
+
+exit status: 0 success; 1 not a success (files written, success false, the reason in failure);
+2 the input was refused (one line on stderr naming the key, nothing written); 3 internal error."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,13 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     except Exception:  # noqa: BLE001 - the core may be missing; --help must still work
         version = "unknown"
     parser.add_argument("--version", action="version", version=f"legmotion {version}")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an internal error, print the traceback (exit status 3)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run = sub.add_parser("run", help="run a scenario file and write a run directory",
                          description=_RUN_DESCRIPTION,
                          formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
     run.add_argument("--out", "-o", metavar="DIR", required=True,
-                     help="output directory (created if missing; files of the same names are replaced)")
+                     help="output folder (created; an earlier run in it is replaced as a whole)")
     run.add_argument("--no-figures", action="store_true", help="do not draw the figures")
     run.add_argument("--quiet", "-q", action="store_true",
                      help="no progress bar and no summary on stderr")
@@ -68,6 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    for p in (run, sim):
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="on an internal error, print the traceback (exit status 3)")
     return parser
 
 
@@ -78,7 +90,11 @@ def _summary(result) -> str:
         return "n/a" if v is None else f"{v * scale:.{digits}g}{unit}"
 
     ct = m.get("cycle_time_us") or {}
-    head = "walk completed" if result.success else f"walk failed: {result.failure}"
+    head = ("success: the walk completed and every check held" if result.success
+            else f"not a success: {result.failure}")
+    failed = [n for n, c in (result.report.get("checks") or {}).items() if not c.get("passed")]
+    if failed:
+        head += f"\n  failed checks: {', '.join(failed)}"
     return (f"{head}\n"
             f"  steps {result.report.get('steps_completed')}/{result.report.get('steps')}, "
             f"min distance {fmt(m.get('min_distance'), ' m')}, "
@@ -90,29 +106,14 @@ def _summary(result) -> str:
             f"  written to {result.out_dir}")
 
 
-def _out_dir_problem(path: str) -> Optional[str]:
-    """Why DIR cannot receive the run, or None (checked before anything runs)."""
-    path = os.path.abspath(path)
-    if os.path.exists(path):
-        if not os.path.isdir(path):
-            return "exists and is not a directory"
-        if not os.access(path, os.W_OK | os.X_OK):
-            return "is not writable"
-        return None
-    parent = os.path.dirname(path)
-    while parent and not os.path.exists(parent):
-        parent = os.path.dirname(parent)
-    if parent and (not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK)):
-        return f"cannot be created in {parent}"
-    return None
-
-
 def _run(args) -> int:
+    from legmotion.run_folder import RunFolderError, check_out_dir
     from legmotion.scenario import ScenarioError, load_scenario
 
-    problem = _out_dir_problem(args.out)
-    if problem:
-        sys.stderr.write(f"--out: {args.out} {problem}\n")
+    try:
+        check_out_dir(args.out)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
         return EXIT_REFUSED
     try:
         scenario = load_scenario(args.scenario)
@@ -122,11 +123,15 @@ def _run(args) -> int:
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")
         return EXIT_REFUSED
-    result = execute_run(prep, args.out, progress=not args.quiet, figures=not args.no_figures)
+    try:
+        result = execute_run(prep, args.out, progress=not args.quiet, figures=not args.no_figures)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
+        return EXIT_REFUSED
     if not args.quiet:
         sys.stderr.write(_summary(result) + "\n")
     elif not result.success:
-        sys.stderr.write(f"walk failed: {result.failure}\n")
+        sys.stderr.write(f"not a success: {result.failure}\n")
     return result.exit_code
 
 
@@ -145,13 +150,21 @@ def _simulate(args) -> int:
         return EXIT_REFUSED
     sys.stdout.write(result.summary() + "\n")
     if args.json:
-        from legmotion.run import write_file_atomic
+        from legmotion.run_folder import write_file_atomic
 
         doc = {"stayed_up": bool(result.stayed_up), "fall_time": result.fall_time,
                "fall_reason": result.fall_reason, "metrics": result.metrics,
                "settings": {"kp": args.kp, "kd": args.kd, "duration": args.duration}}
         write_file_atomic(args.json, json.dumps(doc, indent=2, default=float))
     return 0 if result.stayed_up else 1
+
+
+_COMMANDS = {"run": _run, "simulate": _simulate}
+
+
+def _one_line(text: str, limit: int = 300) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -161,12 +174,27 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_REFUSED
-    if args.command == "run":
-        return _run(args)
-    if args.command == "simulate":
-        return _simulate(args)
-    parser.error(f"unknown command {args.command}")
-    return EXIT_REFUSED
+    command = _COMMANDS.get(args.command)
+    if command is None:
+        parser.error(f"unknown command {args.command}")
+    from legmotion.extras import MissingExtra
+
+    try:
+        return command(args)
+    except MissingExtra as e:  # an optional part is not installed: say which extra brings it
+        sys.stderr.write(f"{_one_line(e)}\n")
+        return EXIT_REFUSED
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted (nothing was written)\n")
+        return 130
+    except Exception as e:  # noqa: BLE001 - an internal error: one line, traceback on request
+        if getattr(args, "debug", False):
+            import traceback
+
+            traceback.print_exc()
+        sys.stderr.write(f"legmotion {args.command}: internal error: {type(e).__name__}: "
+                         f"{_one_line(e)} (run with --debug for the traceback)\n")
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ redraws them from a run directory alone.
 """
 from __future__ import annotations
 
-import csv
 import io
 import json
 import math
@@ -41,7 +40,7 @@ _BUDGET_US = 3000.0  # the paper's real-time budget for the generator on HRP-2 [
 
 
 def _save(fig: Figure, path: str) -> None:
-    from legmotion.run import write_file_atomic
+    from legmotion.run_folder import write_file_atomic
 
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
@@ -344,38 +343,28 @@ def write_figures(out_dir: str, cols: Dict[str, np.ndarray], report: dict, footp
     return paths, errors
 
 
-def load_trajectory(path: str) -> Dict[str, np.ndarray]:
-    """trajectory.csv as columns: floats where every value parses, strings otherwise."""
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    head, body = rows[0], rows[1:]
-    cols = {}
-    for j, name in enumerate(head):
-        vals = [r[j] for r in body]
-        try:
-            cols[name] = np.array([float(v) for v in vals])
-        except ValueError:
-            cols[name] = np.array(vals, dtype=object)
-    return cols
+def needed_columns(joint_names: Sequence[str]) -> List[str]:
+    """The trajectory.csv columns the figures read (the others are not loaded)."""
+    from legmotion.recorder import trajectory_columns
+
+    return [c for c in trajectory_columns(joint_names)
+            if not c.startswith(("qdot_", "relaxation_", "swing_ref_"))]
 
 
 def figures_from_run(run_dir: str) -> Tuple[List[str], List[str]]:
-    """Redraws the figures of a run directory from its files alone."""
+    """Redraws the figures of a run folder from its files alone."""
     from legmotion.multibody_zmp import MultibodyModel
+    from legmotion.run_folder import read_run
 
-    with open(os.path.join(run_dir, "report.json")) as f:
-        report = json.load(f)
-    with open(os.path.join(run_dir, "footprints.json")) as f:
-        footprints = json.load(f)
-    cols = load_trajectory(os.path.join(run_dir, "trajectory.csv"))
+    run = read_run(run_dir)
+    cols, report, footprints = run.columns, run.report, run.footprints
     robot = report["robot"]
     pair_distances, vmax = None, None
     try:
         mb = MultibodyModel.from_robot_info(robot)
         names = robot["joint_names"]
-        waist = np.stack([cols[f"waist_{s}"] for s in ("x", "y", "z", "qx", "qy", "qz", "qw")], axis=1)
-        q = np.stack([cols[f"q_{j}"] for j in names], axis=1)
-        pair_distances = mb.sphere_pair_distances(mb.configurations(waist, q),
+        q = run.stack(f"q_{j}" for j in names)
+        pair_distances = mb.sphere_pair_distances(mb.configurations(run.pose("waist"), q),
                                                   robot["collision_spheres"],
                                                   robot["collision_pairs"])
         vmax = mb.velocity_limits

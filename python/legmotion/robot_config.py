@@ -63,7 +63,11 @@ def _cmeel_share() -> Path:
 
 def _resolve_urdf(value: str, base: Path) -> str:
     if value.startswith("cmeel://"):
-        return str(_cmeel_share() / value[len("cmeel://"):])
+        path = _cmeel_share() / value[len("cmeel://"):]
+        if not path.exists() and value.startswith("cmeel://example-robot-data/"):
+            from legmotion.extras import require_distribution
+            require_distribution("robots", "example-robot-data", f"the URDF {value}")
+        return str(path)
     p = Path(os.path.expanduser(value))
     if not p.is_absolute():
         p = base / p

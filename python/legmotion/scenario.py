@@ -164,6 +164,10 @@ class Scenario:
     source: Optional[str] = None
     #: ``robot`` exactly as written in the file.
     robot_given: str = ""
+    #: A baseline that is expected to bring the legs closer than d_s (the conventional
+    #: generator of the paper's Fig. 4): its verdict checks that they do, as
+    #: ``check_run.py --expect-collision`` (project-added key ``expect_collision``).
+    expect_collision: bool = False
 
     def step_start(self, i: int) -> float:
         """Start of footstep i's single support [s]."""
@@ -467,7 +471,7 @@ def _resolve_robot(node: _Node, base_dir: Optional[str]) -> Tuple[str, str]:
 
 
 _TOP_KEYS = ("name", "robot", "control_period", "timing", "initial_double_support",
-             "final_double_support", "start", "footsteps", "events", "generator")
+             "final_double_support", "start", "footsteps", "events", "generator", "expect_collision")
 _TIMING_KEYS = ("single_support", "double_support", "step_height")
 _POSE_KEYS = ("x", "y", "yaw_deg")
 _STEP_KEYS = ("side",) + _POSE_KEYS + _TIMING_KEYS
@@ -525,8 +529,9 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
                               own.step_height))
 
     generator = _parse_generator(root.child("generator", _GENERATOR_KEYS))
+    expect_collision = root.boolean("expect_collision", False)
 
-    scenario = Scenario(name=name, robot=robot, control_period=control_period, timing=timing,
+    scenario = Scenario(expect_collision=expect_collision, name=name, robot=robot, control_period=control_period, timing=timing,
                         initial_double_support=initial_ds, final_double_support=final_ds,
                         start=start, footsteps=tuple(steps), events=(), generator=generator,
                         source=source, robot_given=robot_given)

@@ -172,7 +172,8 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
                 sole_polygon: Sequence[Sequence[float]], root_link: str = "WAIST_LINK",
                 settings: Optional[SimulationSettings] = None) -> SimulationModel:
     """The MuJoCo model of the robot on flat ground (see the module doc)."""
-    import mujoco
+    from legmotion.extras import require
+    mujoco = require("sim", "mujoco")
 
     settings = settings or SimulationSettings()
     settings.validate()

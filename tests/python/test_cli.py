@@ -1,4 +1,4 @@
-"""The legmotion command: help, exit status 0/1/2, refused input writes nothing and says one line."""
+"""The legmotion command: help, exit status 0/1/2/3, refused input writes nothing and says one line."""
 import json
 import os
 import subprocess
@@ -6,7 +6,6 @@ import sys
 
 import pytest
 
-import fake_generator as fake
 import legmotion
 from legmotion import cli
 
@@ -93,22 +92,32 @@ def test_missing_scenario_file_exits_2(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-class _FailingFake(fake.PatternGenerator):
-    fail_at_step = 1
-
-
-def test_a_walk_that_cannot_complete_exits_1_with_the_files(tmp_path, capsys, monkeypatch):
+def test_an_internal_error_exits_3_in_one_line(tmp_path, capsys, monkeypatch):
     import legmotion.run as run
 
-    monkeypatch.setattr(run, "default_generator_class", lambda: _FailingFake)
+    def broken(*a, **k):
+        raise ZeroDivisionError("a defect of the project")
+
+    monkeypatch.setattr(run, "execute_run", broken)
     scenario = tmp_path / "walk.yaml"
     scenario.write_text(ONE_STEP)
     out = tmp_path / "out"
-    assert cli.main(["run", str(scenario), "--out", str(out), "--no-figures", "--quiet"]) == 1
-    rep = json.loads((out / "report.json").read_text())
-    assert rep["success"] is False and "stopped short" in rep["failure"]
-    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
-    assert "walk failed" in capsys.readouterr().err
+    assert cli.main(["run", str(scenario), "--out", str(out)]) == 3
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "internal error" in lines[0] and "ZeroDivisionError" in lines[0]
+    assert "Traceback" not in err and not out.exists()
+    assert cli.main(["run", str(scenario), "--out", str(out), "--debug"]) == 3
+    assert "Traceback" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["", " "])
+def test_an_empty_out_is_refused(tmp_path, capsys, name):
+    scenario = tmp_path / "walk.yaml"
+    scenario.write_text(ONE_STEP)
+    assert cli.main(["run", str(scenario), "--out", name]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("--out: ")
 
 
 @pytest.mark.skipif(not HAVE_GENERATOR, reason="compiled PatternGenerator not built")
@@ -118,7 +127,7 @@ def test_a_completed_walk_exits_0(tmp_path):
     out = tmp_path / "out"
     proc = run_cli("run", scenario, "--out", out, "--no-figures")
     assert proc.returncode == 0, proc.stderr
-    assert "walk completed" in proc.stderr
+    assert proc.stderr.startswith("success: ")
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is True and rep["steps_completed"] == 2
     assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
@@ -144,7 +153,7 @@ generator: {swing_planner: straight, landing_modification: false}
     out = tmp_path / "out"
     proc = run_cli("run", scenario, "--out", out, "--no-figures", "--quiet")
     assert proc.returncode == 1, proc.stderr
-    assert proc.stderr.startswith("walk failed: ")
+    assert proc.stderr.startswith("not a success: ")
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is False and rep["failure"]
     assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from fake_generator import make_test_robot
+from robot_fixtures import make_test_robot
 from legmotion.multibody_zmp import (GRAVITY, MultibodyModel, poses_to_configurations,
                                      quaternions_from_rotations, zmp_from_momentum)
 

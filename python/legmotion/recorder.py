@@ -1,0 +1,366 @@
+"""Recording a walk into a run folder: the same files and the same verdict for any control loop.
+
+``legmotion run`` drives the pattern generator from a scenario file; a user's own control loop
+drives it from anything else. Both hand every cycle's output to a :class:`RunRecorder`, which
+streams ``trajectory.csv``, and at the end writes ``footprints.json``, the figures and
+``report.json`` with the verdict of ``shared/spec/output-format.md`` (computed in-process by the
+generator's own checks, the same ones ``shared/tools/check_run.py`` recomputes from the files)::
+
+    import legmotion as lm
+    from legmotion.recorder import RunRecorder
+    from legmotion.robot_config import load_robot_config
+
+    robot, info = load_robot_config("hrp2like")
+    gen = lm.PatternGenerator(robot, lm.GeneratorSettings(), lm.Pose2(0, 0.095, 0), lm.Pose2(0, -0.095, 0))
+    ...add footsteps...
+    rec = RunRecorder(gen, "runs/mine", info)      # records the initial state (row 0)
+    while not gen.finished():
+        rec.record(gen.step())                     # change_footstep() etc. at any cycle
+    result = rec.finish()                          # result.success, result.failure, result.exit_code
+
+The folder appears only when :meth:`RunRecorder.finish` returns (it is written under a temporary
+name beside it); an exception in the loop leaves no partial folder (use the recorder as a
+context manager, or call :meth:`RunRecorder.abort`).
+"""
+from __future__ import annotations
+
+import math
+import os
+import time as _time
+from collections import Counter, deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Deque, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from legmotion.run_folder import (FIGURES_DIR, FOOTPRINTS_FILE, REPORT_FILE, TRAJECTORY_FILE,
+                                  RunFolderWriter, read_trajectory)
+
+__all__ = ["RunRecorder", "RunResult", "trajectory_columns", "POSE_SUFFIXES", "STAGES"]
+
+POSE_SUFFIXES = ("x", "y", "z", "qx", "qy", "qz", "qw")
+STAGES = ("cog", "swing", "kinematics", "qp", "landing", "checks", "total")
+_PHASE_NAMES = {"InitialDouble": "initial_double", "Single": "single", "Double": "double",
+                "FinalDouble": "final_double"}
+_SAME_POSITION = 1e-9  # [m]
+_SAME_YAW_DEG = 1e-7
+# Figures of very long walks are drawn from every k-th row (at most this many rows).
+_FIGURE_ROWS = 60000
+
+
+@dataclass
+class RunResult:
+    success: bool
+    failure: Optional[str]
+    exit_code: int  # 0 success, 1 the walk stopped or a check failed
+    out_dir: str
+    report: Dict[str, Any]
+    files: List[str] = field(default_factory=list)  # absolute paths written
+    cycles: int = 0  # rows of trajectory.csv
+
+
+def _enum_name(value: Any) -> str:
+    name = getattr(value, "name", None)
+    return str(name) if name is not None else str(value)
+
+
+def side_name(side: Any) -> str:
+    return _enum_name(side).lower()
+
+
+def trajectory_columns(joint_names: Sequence[str], extra_columns: Sequence[str] = ()) -> List[str]:
+    """Header of trajectory.csv: the columns of output-format.md, then the project's own."""
+    cols = ["t", "support"] + [f"q_{j}" for j in joint_names]
+    for prefix in ("waist", "lsole", "rsole"):
+        cols += [f"{prefix}_{s}" for s in POSE_SUFFIXES]
+    cols += ["cog_x", "cog_y", "cog_z", "zmp_ref_x", "zmp_ref_y", "zmp_plan_x", "zmp_plan_y",
+             "zmp_x", "zmp_y", "min_distance", "qp_status"]
+    cols += ["phase", "step", "generator_support"] + [f"qdot_{j}" for j in joint_names]
+    cols += ["waist_ref_x", "waist_ref_y", "waist_ref_z", "swing_ref_x", "swing_ref_y",
+             "swing_ref_z", "relaxation_0", "relaxation_1", "relaxation_2", "footprints_changed"]
+    cols += [f"time_us_{s}" for s in STAGES]
+    return cols + list(extra_columns)
+
+
+def _quaternion(R, previous) -> List[float]:
+    """(x, y, z, w) of a rotation matrix, the sign closest to ``previous`` (continuous in time)."""
+    m00, m01, m02 = R[0][0], R[0][1], R[0][2]
+    m10, m11, m12 = R[1][0], R[1][1], R[1][2]
+    m20, m21, m22 = R[2][0], R[2][1], R[2][2]
+    tr = m00 + m11 + m22
+    if tr > 0.0:
+        s = math.sqrt(tr + 1.0) * 2.0
+        q = [(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s]
+    elif m00 > m11 and m00 > m22:
+        s = math.sqrt(1.0 + m00 - m11 - m22) * 2.0
+        q = [0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s]
+    elif m11 > m22:
+        s = math.sqrt(1.0 + m11 - m00 - m22) * 2.0
+        q = [(m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s]
+    else:
+        s = math.sqrt(1.0 + m22 - m00 - m11) * 2.0
+        q = [(m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s]
+    n = math.sqrt(sum(c * c for c in q))
+    q = [c / n for c in q]
+    if previous is None:
+        if q[3] < 0.0:
+            q = [-c for c in q]
+    elif sum(a * b for a, b in zip(q, previous)) < 0.0:
+        q = [-c for c in q]
+    return q
+
+
+def _pose_dict(p) -> Dict[str, float]:
+    return {"x": float(p.x), "y": float(p.y), "yaw_deg": math.degrees(float(p.yaw))}
+
+
+def _same_pose(a: Dict[str, float], b: Dict[str, float]) -> bool:
+    dyaw = (a["yaw_deg"] - b["yaw_deg"] + 180.0) % 360.0 - 180.0
+    return (abs(a["x"] - b["x"]) <= _SAME_POSITION and abs(a["y"] - b["y"]) <= _SAME_POSITION
+            and abs(dyaw) <= _SAME_YAW_DEG)
+
+
+def _percentiles(x) -> Dict[str, Optional[float]]:
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return {"median": None, "p99": None, "max": None, "mean": None}
+    return {"median": float(np.median(x)), "p99": float(np.percentile(x, 99)),
+            "max": float(np.max(x)), "mean": float(np.mean(x))}
+
+
+class RunRecorder:
+    """Streams a walk's cycles into a run folder and writes its verdict.
+
+    ``robot_info`` is the robot description of :func:`legmotion.robot_config.load_robot_config`
+    (it becomes report.json's ``robot``). ``requests(step)`` may return the poses asked for a
+    step (its footstep and applied changes) so that ``given`` is written with the request's
+    exact values; ``extra_columns`` are appended to trajectory.csv, their values passed to
+    :meth:`record` as ``extra``.
+    """
+
+    def __init__(self, generator, out_dir: str, robot_info: Dict[str, Any], *,
+                 name: str = "", figures: bool = True, extra_columns: Sequence[str] = (),
+                 requests: Optional[Callable[[int], List[Dict[str, float]]]] = None):
+        self.generator = generator
+        self.info = robot_info
+        self.name = name
+        self.figures = figures
+        self.requests = requests
+        self.joint_names = list(robot_info["joint_names"])
+        self.extra_columns = list(extra_columns)
+        self._checks = generator.checks()
+        self._folder = RunFolderWriter(out_dir)
+        self.out_dir = self._folder.target
+        self._traj = self._folder.trajectory(trajectory_columns(self.joint_names, self.extra_columns))
+        self._zmp_col = self._traj.header.index("zmp_x")
+        self._pending: Deque[list] = deque()
+        self._rows = 0
+        self._prev_quat: Dict[str, Optional[List[float]]] = {"waist": None, "lsole": None, "rsole": None}
+        # running metrics (the trajectory itself is not held)
+        self._t_last = -math.inf
+        self._min_distance = (math.inf, None)
+        self._qp_status: Counter = Counter()
+        self._times: List[List[float]] = []
+        self._finished = False
+        self._wall = _time.perf_counter()
+        self.record(generator.output())
+
+    # -- per cycle ---------------------------------------------------------------------------
+    def _support(self, out) -> str:
+        """``left``/``right`` in single support (the foot that stays down), else ``double``:
+        from the phase of the row's time and the side of the step that swings in it."""
+        if _enum_name(out.phase.kind) != "Single":
+            return "double"
+        plan = self.generator.plan()
+        step = int(out.phase.step)
+        if 0 <= step < len(plan):
+            return "right" if side_name(plan[step].side) == "left" else "left"
+        return side_name(out.support)
+
+    def record(self, out, extra: Optional[Sequence[float]] = None) -> None:
+        """Records one cycle's output (the generator reuses its output object: call this before
+        the next ``step()``)."""
+        if self._finished:
+            raise RuntimeError("RunRecorder: record() after finish()")
+        t = float(out.t)
+        if not t > self._t_last:
+            return  # the generator did not advance (it stopped): nothing new to record
+        if len(self.extra_columns) != (0 if extra is None else len(extra)):
+            raise ValueError(f"record(): {len(self.extra_columns)} extra values expected")
+        self._t_last = t
+        row: List[Any] = [t, self._support(out)]
+        q = out.q
+        row += [float(v) for v in q]
+        for prefix, attr in (("waist", "waist"), ("lsole", "left_sole"), ("rsole", "right_sole")):
+            T = np.asarray(getattr(out, attr)).tolist()
+            quat = _quaternion(T, self._prev_quat[prefix])
+            self._prev_quat[prefix] = quat
+            row += [T[0][3], T[1][3], T[2][3]] + quat
+        row += [float(v) for v in out.cog] + [float(v) for v in out.zmp_ref]
+        row += [float(v) for v in out.zmp_plan]
+        row += [math.nan, math.nan]  # zmp_x, zmp_y: the multi-body ZMP, filled when known
+        md = float(out.min_distance)
+        status = str(out.qp_status)
+        row += [md, status]
+        phase = _PHASE_NAMES.get(_enum_name(out.phase.kind), _enum_name(out.phase.kind))
+        row += [phase, int(out.phase.step), side_name(out.support)]
+        row += [float(v) for v in out.qdot]
+        row += [float(v) for v in out.waist_reference] + [float(v) for v in out.swing_reference]
+        row += [float(v) for v in out.relaxation] + [bool(out.footprints_changed)]
+        tu = out.time_us
+        times = [float(getattr(tu, s, math.nan)) for s in STAGES]
+        row += times
+        if extra is not None:
+            row += [float(v) for v in extra]
+        if self._rows > 0:  # row 0 is the initial state, produced by no cycle
+            self._qp_status[status] += 1
+            self._times.append(times)
+        if md < self._min_distance[0]:
+            self._min_distance = (md, t)
+        self._pending.append(row)
+        self._rows += 1
+        self._flush(final=False)
+
+    def _flush(self, final: bool) -> None:
+        zmp = self._checks.multibody_zmp_rows(final)  # rows whose multi-body ZMP is known
+        first = self._rows - len(self._pending)
+        while self._pending and first < zmp:
+            row = self._pending.popleft()
+            z = self._checks.multibody_zmp(first)
+            row[self._zmp_col] = float(z[0])
+            row[self._zmp_col + 1] = float(z[1])
+            self._traj.write_row(row)
+            first += 1
+
+    # -- the end -----------------------------------------------------------------------------
+    def _footprints(self) -> tuple:
+        entries, warnings = [], []
+        for i, fp in enumerate(self.generator.footprints()):
+            step = int(getattr(fp, "step", i))
+            given = _pose_dict(fp.given)
+            realized = _pose_dict(fp.realized)
+            for ask in reversed(self.requests(step) if self.requests else []):
+                if _same_pose(given, ask):
+                    given = dict(ask)
+                    break
+            if _same_pose(given, realized):
+                realized = dict(given)
+                reasons = []
+            else:
+                reasons = [r for r, flag in (("overlap", fp.by_overlap), ("reach", fp.by_reach)) if flag]
+                if not reasons:
+                    warnings.append(f"footprint {step}: realized differs from given but the generator "
+                                    "gave no reason")
+            entries.append({"step": step, "side": side_name(fp.side), "given": given,
+                            "realized": realized, "modified_by": reasons, "landed": bool(fp.landed)})
+        return entries, warnings
+
+    def _metrics(self, footprints, verdict_checks) -> Dict[str, Any]:
+        m: Dict[str, Any] = {}
+        md, mt = self._min_distance
+        m["min_distance"] = md if math.isfinite(md) else None
+        m["min_distance_time"] = mt
+        for c in verdict_checks:
+            if c["name"] == "joint_velocity":
+                m["max_joint_velocity_ratio"] = c["value"]
+            elif c["name"] == "zmp_error":
+                m["max_zmp_error"] = c.get("max", c["value"])
+                m["zmp_error_p995"] = c["value"]
+        m["landing_modifications"] = sum(1 for f in footprints if f["modified_by"])
+        m["landing_modified_by"] = dict(Counter(r for f in footprints for r in f["modified_by"]))
+        tu = np.asarray(self._times, dtype=float).reshape(-1, len(STAGES))
+        m["cycle_time_us"] = _percentiles(tu[:, STAGES.index("total")])
+        m["stage_time_us"] = {s: _percentiles(tu[:, i])["median"] for i, s in enumerate(STAGES)}
+        m["qp_status"] = dict(self._qp_status)
+        m["cycles"] = max(self._rows - 1, 0)
+        return m
+
+    def finish(self, failure: Optional[str] = None, report: Optional[Dict[str, Any]] = None) -> RunResult:
+        """Ends the recording: the verdict, footprints.json, figures, report.json; moves the folder
+        into place. ``failure`` is a reason the caller stopped the walk for (else the
+        generator's own); ``report`` adds keys to report.json."""
+        if self._finished:
+            raise RuntimeError("RunRecorder: finish() called twice")
+        gen = self.generator
+        try:
+            self._flush(final=True)
+            self._traj.close()
+            footprints, warnings = self._footprints()
+            verdict = _verdict(self._checks, gen, failure)
+            checks = [dict(c) for c in verdict["checks"]]
+            ok = bool(verdict["success"])
+            reason = None if ok else (verdict["failure"] or "a check failed")
+            robot = {k: self.info[k] for k in ("name", "urdf", "root_link", "joint_names",
+                                               "locked_joints", "sole_frames", "sole_polygon",
+                                               "sole_polygons", "collision_spheres",
+                                               "collision_pairs") if k in self.info}
+            robot["safety_distance"] = float(gen.settings.safety_distance)
+            if "config_path" in self.info:
+                robot["config"] = self.info["config_path"]
+            doc: Dict[str, Any] = {
+                "scenario": self.name,
+                "success": ok,
+                "failure": reason,
+                "steps_completed": int(gen.steps_completed()),
+                "steps": len(footprints),
+                "robot": robot,
+                "qp": {"variables": int(gen.qp_variables()),
+                       "equality_constraints": int(gen.qp_equalities()),
+                       "inequality_constraints": int(gen.qp_inequalities())},
+                "checks": {c.pop("name"): c for c in checks},
+                "metrics": self._metrics(footprints, [dict(c) for c in verdict["checks"]]),
+            }
+            doc.update(report or {})
+            doc["success"], doc["failure"] = ok, reason
+            self._folder.write_json(FOOTPRINTS_FILE, footprints)
+            if self.figures:
+                warnings += self._draw(doc, footprints)
+            doc.setdefault("wall_time_s", {})["recording"] = _time.perf_counter() - self._wall
+            doc["warnings"] = list(doc.get("warnings", [])) + warnings
+            self._folder.write_json(REPORT_FILE, doc)
+            path = self._folder.commit()
+        except BaseException:
+            self.abort()
+            raise
+        self._finished = True
+        files = [os.path.join(path, f) for f in self._folder.files]
+        return RunResult(success=ok, failure=reason, exit_code=0 if ok else 1, out_dir=path,
+                         report=doc, files=files, cycles=self._rows)
+
+    def _draw(self, report, footprints) -> List[str]:
+        from legmotion import figures as figs
+        from legmotion.multibody_zmp import MultibodyModel
+
+        try:
+            cols = read_trajectory(os.path.join(self._folder.path, TRAJECTORY_FILE),
+                                   figs.needed_columns(self.joint_names))
+            n = len(cols["t"])
+            if n > _FIGURE_ROWS:
+                k = int(math.ceil(n / _FIGURE_ROWS))
+                cols = {c: v[::k] for c, v in cols.items()}
+            mb = MultibodyModel.from_robot_info(self.info)
+            waist = np.stack([cols[f"waist_{s}"] for s in POSE_SUFFIXES], axis=1)
+            q = np.stack([cols[f"q_{j}"] for j in self.joint_names], axis=1)
+            pair = mb.sphere_pair_distances(mb.configurations(waist, q), self.info["collision_spheres"],
+                                            self.info["collision_pairs"])
+            paths, errors = figs.write_figures(self._folder.path, cols, report, footprints,
+                                               pair_distances=pair, velocity_limits=mb.velocity_limits)
+        except Exception as e:  # noqa: BLE001 - the figures never cost the run
+            return [f"figures: {type(e).__name__}: {e}"]
+        report["figures"] = [os.path.relpath(p, self._folder.path) for p in paths]
+        self._folder.files += report["figures"]
+        return errors
+
+    def abort(self) -> None:
+        """Drops the recording: no folder appears, an earlier run in the target stays."""
+        self._finished = True
+        self._folder.abort()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if not self._finished:
+            self.abort()
+        return False

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import os
 import time as _time
+from array import array
 from collections import Counter, deque
 from dataclasses import dataclass, field
 from typing import Any, Callable, Deque, Dict, List, Optional, Sequence
@@ -129,6 +130,36 @@ def _percentiles(x) -> Dict[str, Optional[float]]:
             "max": float(np.max(x)), "mean": float(np.mean(x))}
 
 
+def _verdict(checks, generator, failure: Optional[str], expect_collision: bool) -> Dict[str, Any]:
+    """The in-process verdict of the walk (C++ WalkChecks) as plain data."""
+    from legmotion import _core
+
+    stop = failure or str(generator.failure() or "")
+    if not stop and generator.steps_completed() != len(generator.footprints()):
+        stop = (f"only {generator.steps_completed()} of {len(generator.footprints())} footsteps "
+                "were completed")
+    if expect_collision:
+        limits = _core.CheckLimits()
+        limits.expect_collision = True
+        v = checks.verdict(generator.footprints(), stop, limits)
+        ok = bool(v.expectation_met)
+    else:
+        v = checks.verdict(generator.footprints(), stop)
+        ok = bool(v.success)
+    out = []
+    for c in v.checks:
+        entry = {"name": c.name, "value": float(c.value), "limit": float(c.limit),
+                 "passed": bool(c.passed)}
+        if not c.enforced:
+            entry["enforced"] = False
+        if c.message and not c.passed:
+            entry["message"] = c.message
+        out.append(entry)
+    return {"checks": out, "success": ok, "failure": None if ok else (v.failure or stop or "a check failed"),
+            "completed": bool(v.completed), "zmp_error_max": float(v.zmp_error_max),
+            "min_distance_time": float(v.min_distance_time)}
+
+
 class RunRecorder:
     """Streams a walk's cycles into a run folder and writes its verdict.
 
@@ -161,7 +192,7 @@ class RunRecorder:
         self._t_last = -math.inf
         self._min_distance = (math.inf, None)
         self._qp_status: Counter = Counter()
-        self._times: List[List[float]] = []
+        self._times = array("d")  # stage times of every cycle, flattened
         self._finished = False
         self._wall = _time.perf_counter()
         self.record(generator.output())
@@ -215,7 +246,7 @@ class RunRecorder:
             row += [float(v) for v in extra]
         if self._rows > 0:  # row 0 is the initial state, produced by no cycle
             self._qp_status[status] += 1
-            self._times.append(times)
+            self._times.extend(times)
         if md < self._min_distance[0]:
             self._min_distance = (md, t)
         self._pending.append(row)
@@ -223,15 +254,26 @@ class RunRecorder:
         self._flush(final=False)
 
     def _flush(self, final: bool) -> None:
-        zmp = self._checks.multibody_zmp_rows(final)  # rows whose multi-body ZMP is known
+        """Writes the pending rows whose multi-body ZMP is final (the checks complete row r - 3
+        when row r is added; at the end, every row)."""
         first = self._rows - len(self._pending)
-        while self._pending and first < zmp:
-            row = self._pending.popleft()
-            z = self._checks.multibody_zmp(first)
-            row[self._zmp_col] = float(z[0])
-            row[self._zmp_col + 1] = float(z[1])
-            self._traj.write_row(row)
-            first += 1
+        if final:
+            zmp = np.asarray(self._checks.zmp())
+            while self._pending:
+                self._write(self._pending.popleft(), zmp[first])
+                first += 1
+            return
+        last = self._checks.last()
+        if last.zmp_row >= first and self._pending:
+            while self._pending and first < last.zmp_row:  # (not expected: rows are fed one by one)
+                self._write(self._pending.popleft(), np.asarray(self._checks.zmp())[first])
+                first += 1
+            self._write(self._pending.popleft(), last.zmp)
+
+    def _write(self, row: list, zmp) -> None:
+        row[self._zmp_col] = float(zmp[0])
+        row[self._zmp_col + 1] = float(zmp[1])
+        self._traj.write_row(row)
 
     # -- the end -----------------------------------------------------------------------------
     def _footprints(self) -> tuple:
@@ -256,17 +298,16 @@ class RunRecorder:
                             "realized": realized, "modified_by": reasons, "landed": bool(fp.landed)})
         return entries, warnings
 
-    def _metrics(self, footprints, verdict_checks) -> Dict[str, Any]:
+    def _metrics(self, footprints, verdict) -> Dict[str, Any]:
         m: Dict[str, Any] = {}
         md, mt = self._min_distance
         m["min_distance"] = md if math.isfinite(md) else None
         m["min_distance_time"] = mt
-        for c in verdict_checks:
-            if c["name"] == "joint_velocity":
-                m["max_joint_velocity_ratio"] = c["value"]
-            elif c["name"] == "zmp_error":
-                m["max_zmp_error"] = c.get("max", c["value"])
-                m["zmp_error_p995"] = c["value"]
+        by = {c["name"]: c["value"] for c in verdict["checks"]}
+        m["max_joint_velocity_ratio"] = by.get("max_joint_velocity_ratio")
+        m["zmp_error_p995"] = by.get("multibody_zmp_vs_ref_p995")
+        m["max_zmp_error"] = verdict.get("zmp_error_max")
+        m["zmp_outside_support_max"] = by.get("zmp_outside_support_max")
         m["landing_modifications"] = sum(1 for f in footprints if f["modified_by"])
         m["landing_modified_by"] = dict(Counter(r for f in footprints for r in f["modified_by"]))
         tu = np.asarray(self._times, dtype=float).reshape(-1, len(STAGES))
@@ -276,10 +317,13 @@ class RunRecorder:
         m["cycles"] = max(self._rows - 1, 0)
         return m
 
-    def finish(self, failure: Optional[str] = None, report: Optional[Dict[str, Any]] = None) -> RunResult:
+    def finish(self, failure: Optional[str] = None, report: Optional[Dict[str, Any]] = None,
+               expect_collision: bool = False) -> RunResult:
         """Ends the recording: the verdict, footprints.json, figures, report.json; moves the folder
         into place. ``failure`` is a reason the caller stopped the walk for (else the
-        generator's own); ``report`` adds keys to report.json."""
+        generator's own); ``report`` adds keys to report.json; ``expect_collision`` marks a
+        baseline that must bring the legs closer than d_s (as ``check_run.py
+        --expect-collision``): its success is that it did."""
         if self._finished:
             raise RuntimeError("RunRecorder: finish() called twice")
         gen = self.generator
@@ -287,10 +331,10 @@ class RunRecorder:
             self._flush(final=True)
             self._traj.close()
             footprints, warnings = self._footprints()
-            verdict = _verdict(self._checks, gen, failure)
+            verdict = _verdict(self._checks, gen, failure, expect_collision)
             checks = [dict(c) for c in verdict["checks"]]
             ok = bool(verdict["success"])
-            reason = None if ok else (verdict["failure"] or "a check failed")
+            reason = verdict["failure"]
             robot = {k: self.info[k] for k in ("name", "urdf", "root_link", "joint_names",
                                                "locked_joints", "sole_frames", "sole_polygon",
                                                "sole_polygons", "collision_spheres",
@@ -309,7 +353,8 @@ class RunRecorder:
                        "equality_constraints": int(gen.qp_equalities()),
                        "inequality_constraints": int(gen.qp_inequalities())},
                 "checks": {c.pop("name"): c for c in checks},
-                "metrics": self._metrics(footprints, [dict(c) for c in verdict["checks"]]),
+                "expect_collision": bool(expect_collision),
+                "metrics": self._metrics(footprints, verdict),
             }
             doc.update(report or {})
             doc["success"], doc["failure"] = ok, reason
@@ -333,12 +378,9 @@ class RunRecorder:
         from legmotion.multibody_zmp import MultibodyModel
 
         try:
+            every = max(1, int(math.ceil(self._rows / _FIGURE_ROWS)))
             cols = read_trajectory(os.path.join(self._folder.path, TRAJECTORY_FILE),
-                                   figs.needed_columns(self.joint_names))
-            n = len(cols["t"])
-            if n > _FIGURE_ROWS:
-                k = int(math.ceil(n / _FIGURE_ROWS))
-                cols = {c: v[::k] for c, v in cols.items()}
+                                   figs.needed_columns(self.joint_names), every=every)
             mb = MultibodyModel.from_robot_info(self.info)
             waist = np.stack([cols[f"waist_{s}"] for s in POSE_SUFFIXES], axis=1)
             q = np.stack([cols[f"q_{j}"] for j in self.joint_names], axis=1)

@@ -29,7 +29,8 @@ __all__ = ["RunResult", "PreparedRun", "prepare_run", "run_scenario", "execute_r
 
 _CHANGE_NAMES = {"Applied": "applied", "Frozen": "frozen", "AlreadyLanded": "already_landed"}
 # Generator settings fields -> scenario keys, to name the key when the generator refuses one.
-_SETTING_KEYS = {"control_period": "control_period", "minkowski_planner": "generator.swing_planner"}
+_SETTING_KEYS = {"control_period": "control_period", "minkowski_planner": "generator.swing_planner",
+                 "start": "start"}
 
 
 def _enum_name(value: Any) -> str:
@@ -324,7 +325,7 @@ def execute_run(prep: PreparedRun, out_dir: str, progress: bool = True,
             "input": sc.to_dict(),
             "wall_time_s": {"generator": sim_seconds},
         }
-        return recorder.finish(failure, extra)
+        return recorder.finish(failure, extra, expect_collision=sc.expect_collision)
 
 
 def run_scenario(scenario, out_dir: str, progress: bool = True, figures: bool = True,

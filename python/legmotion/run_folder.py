@@ -277,10 +277,12 @@ def _read_json(path: str):
         raise RunFolderError(f"{path} cannot be read: {e}") from None
 
 
-def read_trajectory(path: str, columns: Optional[Iterable[str]] = None) -> Dict[str, np.ndarray]:
+def read_trajectory(path: str, columns: Optional[Iterable[str]] = None,
+                    every: int = 1) -> Dict[str, np.ndarray]:
     """trajectory.csv as columns: float arrays where every value parses, text otherwise.
 
-    ``columns`` reads only those (the others are skipped, which keeps long walks cheap).
+    ``columns`` reads only those, ``every`` only every k-th row (the first included): both keep
+    long walks cheap.
     """
     try:
         f = open(path, newline="")
@@ -295,7 +297,9 @@ def read_trajectory(path: str, columns: Optional[Iterable[str]] = None) -> Dict[
         wanted = list(head) if columns is None else [c for c in columns if c in head]
         idx = [head.index(c) for c in wanted]
         raw: List[List[str]] = [[] for _ in idx]
-        for row in reader:
+        for k, row in enumerate(reader):
+            if k % every:
+                continue
             if len(row) != len(head):
                 raise RunFolderError(f"{path}: row {reader.line_num} has {len(row)} values "
                                      f"for {len(head)} columns")

@@ -159,7 +159,8 @@ def test_the_verdict_agrees_with_the_independent_checker(short_run):
     checks = result.report["checks"]
     # the in-process values are the checker's (same formulas, same model)
     assert checks["min_distance"]["value"] == pytest.approx(figures["min_distance"], abs=1e-6)
-    assert checks["zmp_error"]["value"] == pytest.approx(figures["multibody_zmp_vs_ref_p995"], abs=1e-3)
+    assert checks["multibody_zmp_vs_ref_p995"]["value"] == pytest.approx(
+        figures["multibody_zmp_vs_ref_p995"], abs=1e-3)
 
 
 def test_figures_can_be_redrawn_from_the_files(short_run, tmp_path):

@@ -337,8 +337,10 @@ class RunRecorder:
             reason = verdict["failure"]
             robot = {k: self.info[k] for k in ("name", "urdf", "root_link", "joint_names",
                                                "locked_joints", "sole_frames", "sole_polygon",
-                                               "sole_polygons", "collision_spheres",
+                                               "sole_polygons", "zmp_points", "joint_roles",
+                                               "joint_limits", "collision_spheres",
                                                "collision_pairs") if k in self.info}
+            robot["mass"] = float(self._checks.model().total_mass())
             robot["safety_distance"] = float(gen.settings.safety_distance)
             if "config_path" in self.info:
                 robot["config"] = self.info["config_path"]

@@ -77,14 +77,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
-<<<<<<< HEAD
-    for p in (run, sim):
-        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
-                       help="on an internal error, print the traceback (exit status 3)")
-=======
     from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
     add_sweep_parser(sub)
->>>>>>> main
+    for name, p in sub.choices.items():
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="on an internal error, print the traceback (exit status 3)")
     return parser
 
 
@@ -164,7 +161,13 @@ def _simulate(args) -> int:
     return 0 if result.stayed_up else 1
 
 
-_COMMANDS = {"run": _run, "simulate": _simulate}
+def _sweep(args) -> int:
+    from legmotion.sweep.command import main as sweep_main
+
+    return sweep_main(args)
+
+
+_COMMANDS = {"run": _run, "simulate": _simulate, "sweep": _sweep}
 
 
 def _one_line(text: str, limit: int = 300) -> str:
@@ -179,7 +182,6 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_REFUSED
-<<<<<<< HEAD
     command = _COMMANDS.get(args.command)
     if command is None:
         parser.error(f"unknown command {args.command}")
@@ -201,17 +203,6 @@ def main(argv: Optional[List[str]] = None) -> int:
         sys.stderr.write(f"legmotion {args.command}: internal error: {type(e).__name__}: "
                          f"{_one_line(e)} (run with --debug for the traceback)\n")
         return EXIT_INTERNAL
-=======
-    if args.command == "run":
-        return _run(args)
-    if args.command == "simulate":
-        return _simulate(args)
-    if args.command == "sweep":
-        from legmotion.sweep.command import main as sweep_main
-        return sweep_main(args)
-    parser.error(f"unknown command {args.command}")
-    return EXIT_REFUSED
->>>>>>> main
 
 
 if __name__ == "__main__":

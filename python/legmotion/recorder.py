@@ -34,7 +34,7 @@ from typing import Any, Callable, Deque, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from legmotion.run_folder import (FIGURES_DIR, FOOTPRINTS_FILE, REPORT_FILE, TRAJECTORY_FILE,
+from legmotion.run_folder import (FOOTPRINTS_FILE, REPORT_FILE, ROBOT_URDF_FILE, TRAJECTORY_FILE,
                                   RunFolderWriter, read_trajectory)
 
 __all__ = ["RunRecorder", "RunResult", "trajectory_columns", "POSE_SUFFIXES", "STAGES"]
@@ -340,7 +340,12 @@ class RunRecorder:
                                                "sole_polygons", "zmp_points", "joint_roles",
                                                "joint_limits", "collision_spheres",
                                                "collision_pairs") if k in self.info}
-            robot["mass"] = float(self._checks.model().total_mass())
+            robot["mass"] = float(self._checks.model.total_mass())
+            # the robot as used (sole frames added, limit overrides applied), beside the files
+            from legmotion.robot_config import robot_urdf_text
+
+            self._folder.write(ROBOT_URDF_FILE, robot_urdf_text(self.info))
+            robot["urdf"] = os.path.join(self.out_dir, ROBOT_URDF_FILE)
             robot["safety_distance"] = float(gen.settings.safety_distance)
             if "config_path" in self.info:
                 robot["config"] = self.info["config_path"]

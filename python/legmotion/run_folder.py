@@ -30,7 +30,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["TRAJECTORY_FILE", "FOOTPRINTS_FILE", "REPORT_FILE", "FIGURES_DIR", "RunFolderError",
+__all__ = ["TRAJECTORY_FILE", "FOOTPRINTS_FILE", "REPORT_FILE", "FIGURES_DIR", "ROBOT_URDF_FILE", "RunFolderError",
            "RunFolderWriter", "TrajectoryWriter", "RunData", "read_run", "add_file",
            "write_file_atomic", "dump_json", "check_out_dir", "is_run_folder"]
 
@@ -38,6 +38,7 @@ TRAJECTORY_FILE = "trajectory.csv"
 FOOTPRINTS_FILE = "footprints.json"
 REPORT_FILE = "report.json"
 FIGURES_DIR = "figures"
+ROBOT_URDF_FILE = "robot.urdf"  # the robot as the run used it (report.json's robot.urdf)
 # Files that mark a folder as a run folder (an earlier run may be replaced).
 _RUN_MARKERS = (REPORT_FILE, TRAJECTORY_FILE)
 

@@ -130,7 +130,7 @@ def test_a_completed_walk_exits_0(tmp_path):
     assert proc.stderr.startswith("success: ")
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is True and rep["steps_completed"] == 2
-    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
+    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "robot.urdf", "trajectory.csv"]
 
 
 @pytest.mark.skipif(not HAVE_GENERATOR, reason="compiled PatternGenerator not built")
@@ -156,7 +156,7 @@ generator: {swing_planner: straight, landing_modification: false}
     assert proc.stderr.startswith("not a success: ")
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is False and rep["failure"]
-    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
+    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "robot.urdf", "trajectory.csv"]
 
 
 def test_simulate_refuses_a_folder_without_a_run(tmp_path):

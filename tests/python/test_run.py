@@ -73,7 +73,7 @@ def read_csv(path):
 def test_writes_exactly_the_fixed_files(short_run):
     result, out, _ = short_run
     assert result.exit_code == 0 and result.success and result.failure is None, result.failure
-    assert sorted(os.listdir(out)) == ["figures", "footprints.json", "report.json", "trajectory.csv"]
+    assert sorted(os.listdir(out)) == ["figures", "footprints.json", "report.json", "robot.urdf", "trajectory.csv"]
     assert sorted(os.listdir(out / "figures")) == sorted(FIGURE_NAMES)
     for name in FIGURE_NAMES:
         data = (out / "figures" / name).read_bytes()
@@ -92,7 +92,7 @@ def test_report_has_the_fields_and_the_checks(short_run):
     for key in ("name", "urdf", "root_link", "joint_names", "locked_joints", "sole_frames",
                 "sole_polygon", "collision_spheres", "collision_pairs", "safety_distance"):
         assert key in robot, key
-    assert os.path.isabs(robot["urdf"]) and os.path.isfile(robot["urdf"])
+    assert robot["urdf"] == str(out / "robot.urdf") and os.path.isfile(robot["urdf"])
     checks = rep["checks"]
     assert len(checks) >= 8
     for name, c in checks.items():
@@ -184,7 +184,7 @@ def test_a_walk_that_cannot_complete_still_writes_every_file(tmp_path):
     out = tmp_path / "out"
     result = run_scenario(parse_scenario(text), str(out), progress=False, figures=True)
     assert result.exit_code == 1 and not result.success and result.failure
-    assert sorted(os.listdir(out)) == ["figures", "footprints.json", "report.json", "trajectory.csv"]
+    assert sorted(os.listdir(out)) == ["figures", "footprints.json", "report.json", "robot.urdf", "trajectory.csv"]
     rep = json.loads((out / "report.json").read_text())
     assert rep["success"] is False and rep["failure"] == result.failure
     head, rows = read_csv(out / "trajectory.csv")
@@ -211,7 +211,7 @@ def test_an_earlier_run_is_replaced_whole(tmp_path):
     (out / "stale.txt").write_text("from an earlier run")
     result = run_scenario(sc, str(out), progress=False, figures=False)
     assert result.success
-    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "trajectory.csv"]
+    assert sorted(os.listdir(out)) == ["footprints.json", "report.json", "robot.urdf", "trajectory.csv"]
 
 
 @pytest.mark.parametrize("name", ["", "   "])

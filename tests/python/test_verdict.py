@@ -113,7 +113,7 @@ def test_a_completed_walk_that_would_tip_is_not_a_success(tmp_path):
     assert figures["zmp_outside_support_max"] > 0.005
     failed = [n for n, c in result.report["checks"].items() if not c["passed"]]
     assert "zmp_outside_support_max" in failed
-    assert "support polygon" in result.failure
+    assert "ZMP" in result.failure  # the first failed check, in the checker's words
 
 
 def test_a_start_stance_that_violates_the_safety_distance_is_refused(tmp_path):

@@ -233,14 +233,15 @@ def drive(prep: PreparedRun, recorder: RunRecorder, progress: bool = False):
     pending = list(sc.events)
     event_log: List[Dict[str, Any]] = []
     failure: Optional[str] = None
-    max_cycles = int(math.ceil(sc.end_time / dt)) + 10
-    bar = _Progress(sc.end_time, progress)
+    end = max(float(gen.plan().end_time()), sc.end_time)  # the plan's: durations in whole periods
+    max_cycles = int(math.ceil(end / dt)) + 10
+    bar = _Progress(end, progress)
     k = 0
     try:
         while not gen.finished():
             if k >= max_cycles:
                 failure = (f"the walk did not finish by t = {gen.time():.3f} s "
-                           f"(end of the timeline {sc.end_time:.3f} s)")
+                           f"(end of the timeline {end:.3f} s)")
                 break
             t_next = (k + 1) * dt
             this_cycle = []
@@ -294,13 +295,27 @@ def _pose_dict(p) -> Dict[str, float]:
 
 
 def _timeline(prep: PreparedRun) -> Dict[str, Any]:
-    """The timeline as run: control period, end, and every duration rounded to whole periods."""
+    """The timeline as run: control period, end, and every duration the generator rounded to a
+    whole number of control periods (requested vs used)."""
     sc = prep.scenario
     gen = prep.generator
-    doc: Dict[str, Any] = {"control_period": sc.control_period, "end_time": sc.end_time}
-    rounding = getattr(gen, "timeline_rounding", None)
-    if callable(rounding):
-        doc["rounding"] = rounding()
+    plan = gen.plan()
+    doc: Dict[str, Any] = {"control_period": sc.control_period, "end_time": float(plan.end_time())}
+    if not hasattr(plan, "timing"):
+        return doc
+    rounding: List[Dict[str, Any]] = []
+
+    def note(key: str, d) -> None:
+        if d.rounded:
+            rounding.append({"key": key, "requested": float(d.requested), "used": float(d.used)})
+
+    note("initial_double_support", plan.initial_timing())
+    for i in range(len(plan)):
+        tm = plan.timing(i)
+        note(f"footsteps[{i}].single_support", tm.single_support)
+        note(f"footsteps[{i}].double_support", tm.double_support)
+    note("final_double_support", plan.final_timing())
+    doc["rounded_to_control_periods"] = rounding
     return doc
 
 

@@ -223,11 +223,16 @@ def test_figures_written(runs):
 
 
 @pytest.mark.skipif(not CHECK_RUN.is_file(), reason="shared/tools/check_run.py not beside the repo")
-@pytest.mark.parametrize("name", [p.stem for p in SCENARIOS if p.stem not in EXPECTED_FAILURE])
+@pytest.mark.parametrize("name", [p.stem for p in SCENARIOS])
 def test_independent_checker_agrees(runs, name):
-    _, d = runs[name]
+    """The run's own verdict is the checker's, on every shipped scenario (a baseline that
+    declares expect_collision is checked as such)."""
+    res, d = runs[name]
+    sc = load_scenario(str(REPO / "scenarios" / f"{name}.yaml"))
     args = [sys.executable, str(CHECK_RUN), str(d), "--scenario", str(REPO / "scenarios" / f"{name}.yaml")]
-    if name == "cross_legged_conventional":
+    if sc.expect_collision:
         args.append("--expect-collision")
     proc = subprocess.run(args, capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (proc.returncode == 0) == res.success, proc.stdout + proc.stderr
+    if name not in EXPECTED_FAILURE:
+        assert proc.returncode == 0, proc.stdout + proc.stderr

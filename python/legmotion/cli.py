@@ -157,9 +157,12 @@ def _closed_loop(args) -> int:
     if not args.out:
         sys.stderr.write("--out: required with --closed-loop\n")
         return EXIT_REFUSED
-    problem = _out_dir_problem(args.out)
-    if problem:
-        sys.stderr.write(f"--out: {args.out} {problem}\n")
+    from legmotion.run_folder import RunFolderError, check_out_dir
+
+    try:
+        check_out_dir(args.out)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
         return EXIT_REFUSED
     from legmotion.closed_loop import ClosedLoopSettings, bump_under_step, run_closed_loop
     from legmotion.simulate import SimulationSettings

@@ -397,7 +397,9 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
 
     # Standard columns (the generator's output), as legmotion run writes them.
     mb = prep.multibody
-    zmp = mb.zmp(data["t"], data["waist"], data["q"].reshape(n, -1)).zmp
+    zmp = np.asarray(gen.checks().zmp())  # the in-process multi-body ZMP, as legmotion run writes it
+    if zmp.shape != (n, 2):
+        zmp = mb.zmp(data["t"], data["waist"], data["q"].reshape(n, -1)).zmp
     cols = runmod._build_columns(data, zmp, names)
     sim_res = log.result(_trajectory(data, info, names, prep, zmp), kk + 1)
 
@@ -470,7 +472,10 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "contact_events": touchdowns,
         "touchdown_timing": _touchdown_timing(touchdowns, data, sc),
     }
-    success = failure is None
+    # The verdict: the generator's in-process checks (output-format.md), the fall as a stop.
+    from legmotion.recorder import _verdict
+    verdict = _verdict(gen.checks(), gen, failure, sc.expect_collision)
+    success, failure = verdict["success"], verdict["failure"]
     robot = {k: info[k] for k in ("name", "urdf", "root_link", "joint_names", "locked_joints",
                                   "sole_frames", "sole_polygon", "collision_spheres",
                                   "collision_pairs") if k in info}
@@ -483,6 +488,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "qp": {"variables": int(gen.qp_variables()),
                "equality_constraints": int(gen.qp_equalities()),
                "inequality_constraints": int(gen.qp_inequalities())},
+        "checks": {c["name"]: {k: v for k, v in c.items() if k != "name"} for c in verdict["checks"]},
         "metrics": metrics, "events": event_log,
         "timeline": {"control_period": dt, "end_time": sc.end_time,
                      "duration": float(data["t"][-1]), "rows": n},

@@ -356,3 +356,9 @@ def run_scenario(scenario, out_dir: str, progress: bool = True, figures: bool = 
         scenario = load_scenario(scenario)
     prep = prepare_run(scenario, robot=robot, generator_class=generator_class)
     return execute_run(prep, out_dir, progress=progress, figures=figures)
+
+
+# The closed loop's whole-walk arrays (transitional: legmotion._run_arrays).
+from legmotion._run_arrays import (_Recorder, _build_columns, _dump_json, _footprints,  # noqa: E402,F401
+                                   _format_csv, _metrics)
+from legmotion.run_folder import FOOTPRINTS_FILE, REPORT_FILE, TRAJECTORY_FILE  # noqa: E402,F401

@@ -8,6 +8,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/model.hpp>
+#include <pinocchio/math/rpy.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
@@ -83,9 +84,27 @@ WholeBodyModel::WholeBodyModel(const RobotConfig& config) : impl_(new Impl) {
     q_min_[k] = m.lowerPositionLimit[I.idx_q[k]];
     q_max_[k] = m.upperPositionLimit[I.idx_q[k]];
     v_max_[k] = m.velocityLimit[I.idx_v[k]];
+    // The limits the generator enforces (robot config overrides), as the URDF the run writes.
+    const auto ov = config.joint_limits.find(names[k]);
+    if (ov != config.joint_limits.end()) {
+      if (!std::isnan(ov->second.lower)) q_min_[k] = ov->second.lower;
+      if (!std::isnan(ov->second.upper)) q_max_[k] = ov->second.upper;
+      if (!std::isnan(ov->second.velocity)) v_max_[k] = ov->second.velocity;
+    }
   }
   const char* side_names[2] = {"left", "right"};
   for (int s = 0; s < 2; ++s) {
+    const SoleOffset& o = config.sole_offsets[s];
+    if (!o.parent_link.empty() && !I.model.existFrame(config.sole_frames[s])) {
+      // The sole frame the URDF lacks: link `parent` * (xyz, rpy), as RobotModel adds it.
+      if (!I.model.existFrame(o.parent_link))
+        throw InvalidArgument(std::string("legs.") + side_names[s] + ".sole_offset.parent",
+                              "'" + o.parent_link + "' is not a link of the URDF");
+      const auto parent = I.model.getFrameId(o.parent_link);
+      const pin::Frame& pf = I.model.frames[parent];
+      const pin::SE3 offset(pin::rpy::rpyToMatrix(o.rpy), o.xyz);
+      I.model.addFrame(pin::Frame(config.sole_frames[s], pf.parentJoint, parent, pf.placement * offset, pin::OP_FRAME));
+    }
     if (!m.existFrame(config.sole_frames[s]))
       throw InvalidArgument(std::string("legs.") + side_names[s] + ".sole_frame",
                             "'" + config.sole_frames[s] + "' is not a frame of the URDF");

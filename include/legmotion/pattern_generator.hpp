@@ -89,7 +89,7 @@ struct RealizedFootstep {
 struct StageTimes {
   double cog = 0, swing = 0, kinematics = 0, qp = 0, landing = 0;
   double checks = 0;  ///< the in-process verdict (WalkChecks::add), 0 when disabled
-  double total = 0;   ///< the whole step(), checks included
+  double total = 0;   ///< the whole step(), checks included (the corrected command's update excluded)
 };
 
 /// Everything one cycle produces. Poses are world poses.

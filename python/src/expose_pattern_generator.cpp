@@ -101,7 +101,6 @@ void expose_pattern_generator(nb::module_& m) {
       .def("checks", &PatternGenerator::checks, nb::rv_policy::reference_internal,
            "The in-process verdict of this walk (WalkChecks), fed every row.")
       .def("has_checks", &PatternGenerator::has_checks)
-      
       .def_prop_ro("settings", &PatternGenerator::settings)
       .def("enable_corrections", &PatternGenerator::enable_corrections, nb::arg("settings") = CommandSettings{})
       .def("set_corrections", &PatternGenerator::set_corrections, nb::arg("corrections"))

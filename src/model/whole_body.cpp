@@ -84,7 +84,7 @@ WholeBodyModel::WholeBodyModel(const RobotConfig& config) : impl_(new Impl) {
     q_min_[k] = m.lowerPositionLimit[I.idx_q[k]];
     q_max_[k] = m.upperPositionLimit[I.idx_q[k]];
     v_max_[k] = m.velocityLimit[I.idx_v[k]];
-    // The limits the generator enforces (robot config overrides), as the URDF the run writes.
+    // The config's overrides, as write_robot_urdf writes them into the URDF the checker reads.
     const auto ov = config.joint_limits.find(names[k]);
     if (ov != config.joint_limits.end()) {
       if (!std::isnan(ov->second.lower)) q_min_[k] = ov->second.lower;
@@ -95,13 +95,14 @@ WholeBodyModel::WholeBodyModel(const RobotConfig& config) : impl_(new Impl) {
   const char* side_names[2] = {"left", "right"};
   for (int s = 0; s < 2; ++s) {
     const SoleOffset& o = config.sole_offsets[s];
-    if (!o.parent_link.empty() && !I.model.existFrame(config.sole_frames[s])) {
-      // The sole frame the URDF lacks: link `parent` * (xyz, rpy), as RobotModel adds it.
-      if (!I.model.existFrame(o.parent_link))
+    if (!o.parent_link.empty()) {
+      // A sole frame the URDF lacks: on link `parent` at (xyz, rpy), as robot_model.cpp adds it
+      // and write_robot_urdf writes it (a link on a fixed joint).
+      if (!m.existFrame(o.parent_link))
         throw InvalidArgument(std::string("legs.") + side_names[s] + ".sole_offset.parent",
                               "'" + o.parent_link + "' is not a link of the URDF");
-      const auto parent = I.model.getFrameId(o.parent_link);
-      const pin::Frame& pf = I.model.frames[parent];
+      const auto parent = m.getFrameId(o.parent_link);
+      const pin::Frame& pf = m.frames[parent];
       const pin::SE3 offset(pin::rpy::rpyToMatrix(o.rpy), o.xyz);
       I.model.addFrame(pin::Frame(config.sole_frames[s], pf.parentJoint, parent, pf.placement * offset, pin::OP_FRAME));
     }

@@ -97,8 +97,9 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
 }
 
-// check_run.py convex_hull: Andrew's monotone chain popping non-left turns (no tolerance).
-// `pts` is sorted in place; hull has room for count + 1 points.
+// check_run.py convex_hull: Andrew's monotone chain popping non-left turns (no tolerance), then
+// lo[:-1] + hi[:-1]. `pts` (count <= kMaxHullPoints) is sorted in place; hull has room for count.
+constexpr int kMaxHullPoints = 64;
 int checker_hull(Eigen::Vector2d* pts, int count, Eigen::Vector2d* hull) {
   std::sort(pts, pts + count, [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
     return p[0] < q[0] || (p[0] == q[0] && p[1] < q[1]);
@@ -107,21 +108,20 @@ int checker_hull(Eigen::Vector2d* pts, int count, Eigen::Vector2d* hull) {
     for (int i = 0; i < count; ++i) hull[i] = pts[i];
     return count;
   }
-  // lo[:-1] + hi[:-1]
-  Eigen::Vector2d* lo = hull;
-  int nl = 0;
+  Eigen::Vector2d lo[kMaxHullPoints], hi[kMaxHullPoints];
+  int nl = 0, nh = 0;
   for (int i = 0; i < count; ++i) {
     while (nl >= 2 && cross(lo[nl - 2], lo[nl - 1], pts[i]) <= 0) --nl;
     lo[nl++] = pts[i];
   }
-  // The upper chain is built after the lower one (its last point, pts[0], is dropped).
-  Eigen::Vector2d* hi = hull + (nl - 1);
-  int nh = 0;
   for (int i = count - 1; i >= 0; --i) {
     while (nh >= 2 && cross(hi[nh - 2], hi[nh - 1], pts[i]) <= 0) --nh;
     hi[nh++] = pts[i];
   }
-  return (nl - 1) + (nh - 1);
+  int n = 0;
+  for (int i = 0; i + 1 < nl; ++i) hull[n++] = lo[i];
+  for (int i = 0; i + 1 < nh; ++i) hull[n++] = hi[i];
+  return n;
 }
 
 // check_run.py signed_outside: > 0 the distance outside the CCW hull (largest edge distance).
@@ -332,8 +332,9 @@ Eigen::Vector2d WalkChecks::zmp_of_row(std::size_t row, std::size_t last) const 
 
 double WalkChecks::outside_support(std::size_t row, const Eigen::Vector2d& p) const {
   const RowState& s = ring(row);
+  static_assert(2 * kMaxVertices <= kMaxHullPoints, "room for both soles' outlines");
   Eigen::Vector2d pts[2 * kMaxVertices];
-  Eigen::Vector2d hull[2 * kMaxVertices + 1];
+  Eigen::Vector2d hull[2 * kMaxVertices];
   int n = 0;
   for (int side = 0; side < 2; ++side) {
     if (s.support == static_cast<SupportLabel>(side) || s.support == SupportLabel::Double)

@@ -586,3 +586,28 @@ TEST(WholeBodyModel, AppliesTheConfigsSoleOffsetsAndLimitOverrides) {
 
 }  // namespace
 }  // namespace legmotion
+
+namespace legmotion {
+namespace {
+
+// Outlines with many collinear vertices (32 per foot, 64 hull points in double support) give
+// the support polygon of the plain rectangle.
+TEST(WalkChecks, CollinearOutlineVerticesLeaveTheSupportPolygonAlone) {
+  RobotConfig dense = testing::hrp2like_config();
+  dense.sole_polygon.clear();
+  const double x0 = -0.077, x1 = 0.14, y0 = -0.069, y1 = 0.069;
+  for (int k = 0; k < 8; ++k) dense.sole_polygon.emplace_back(x0 + (x1 - x0) * k / 8.0, y0);
+  for (int k = 0; k < 8; ++k) dense.sole_polygon.emplace_back(x1, y0 + (y1 - y0) * k / 8.0);
+  for (int k = 0; k < 8; ++k) dense.sole_polygon.emplace_back(x1 - (x1 - x0) * k / 8.0, y1);
+  for (int k = 0; k < 8; ++k) dense.sole_polygon.emplace_back(x0, y1 - (y1 - y0) * k / 8.0);
+  const Eigen::Vector2d c = com_xy(standing());
+  for (SupportLabel label : {SupportLabel::Left, SupportLabel::Double}) {
+    WalkChecks plain = make_checks(), many(dense, kDt, 0.03, CheckLimits(), 256, 4);
+    feed(plain, 20, kStill, label, &c);
+    feed(many, 20, kStill, label, &c);
+    EXPECT_NEAR(many.last().zmp_outside, plain.last().zmp_outside, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace legmotion

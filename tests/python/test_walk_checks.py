@@ -162,6 +162,10 @@ def test_pass_fail_agrees_with_check_run(runs, name):
     # files (e.g. the zmp columns written by run.py's replay, not WalkChecks.zmp()).
     report_only = [f for f in r["fails"] if fail_check(f) is None]
     assert (r["code"] == 0) == (v.expectation_met and not report_only)
+    # A completed walk that fails names its first failed check in check_run.py's words.
+    theirs_first = [f[len("FAIL "):] for f in r["fails"] if fail_check(f) not in (None, "stopped")]
+    if v.completed and theirs_first:
+        assert v.failure == theirs_first[0]
     assert v.success == (v.expectation_met and not expects_collision(name))
     if expects_collision(name):
         assert not v.success and v.failure

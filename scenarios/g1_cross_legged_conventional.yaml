@@ -3,6 +3,7 @@
 # modification. The feet collide: shared/tools/check_run.py passes it only with --expect-collision.
 name: g1 cross-legged walking, conventional generator
 robot: g1
+expect_collision: true     # the baseline collides by design: legmotion's verdict and check_run.py expect it
 timing: {single_support: 1.0, double_support: 0.1, step_height: 0.05}
 footsteps:
   - {side: right, x: 0.25, y: -0.022}

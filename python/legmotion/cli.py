@@ -189,7 +189,8 @@ def _closed_loop(args) -> int:
             f"{sm['final_waist_drift']:.4f} m, ZMP - zmp_ref rms {sm['zmp_ref_error']['rms']:.4f} m, "
             f"max slip {sm['max_slip']:.4f} m\n  estimator tilt error p99 "
             f"{cl['estimator_tilt_error_deg']['p99']:.3f} deg, real-time factor "
-            f"{cl['real_time_factor']:.1f}\n  written to {result.out_dir}\n")
+            f"{cl['real_time_factor']:.1f} (CPU time: {cl['real_time_factor_cpu']:.1f})\n"
+            f"  written to {result.out_dir}\n")
     elif not result.success:
         sys.stderr.write(f"closed loop failed: {result.failure}\n")
     return result.exit_code

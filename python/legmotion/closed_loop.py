@@ -64,7 +64,7 @@ class ClosedLoopSettings:
     duration: Optional[float] = None
     #: Readings of the robot at rest before t = 0 (the simulation's initial state), through the
     #: same sensor noise, on which the estimator calibrates the gyro bias and the tilt [s].
-    calibration_time: float = 1.0
+    calibration_time: float = 5.0
 
 
 @dataclass
@@ -188,7 +188,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
                     figures: bool = False) -> ClosedLoopResult:
     """Runs ``scenario`` (a :class:`Scenario` or a scenario file) closed loop and, when
     ``out_dir`` is given, writes the run folder. ``controller``: a ``legmotion.Controller``
-    (C++ or a Python subclass); None is the pass-through controller."""
+    (C++ or a Python subclass), or ``"pass_through"`` (None)."""
     from legmotion import run as runmod
     import mujoco
 
@@ -215,7 +215,10 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     cs.touchdown_force = settings.touchdown_force
     cs.liftoff_force = settings.liftoff_force
     cls.contact = cs
-    controller = controller if controller is not None else core.PassThroughController()
+    if controller is None or controller == "pass_through":
+        controller = core.PassThroughController()
+    elif isinstance(controller, str):
+        raise ValueError(f"controller: unknown {controller!r} (pass_through)")
     loop = core.ControlLoop(gen, cls, controller)
     sensor_model = core.SensorModel(noise_settings(core, settings.noise))
 
@@ -316,6 +319,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     kk = 0
     i = 0
     wall = _time.perf_counter()
+    cpu = _time.process_time()
     sd_acc = np.zeros(m.nsensordata)
     v6 = np.zeros(6)
     v_imu = np.zeros(3)  # the IMU's world velocity at the last reading (at rest at t = 0)
@@ -378,6 +382,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
             break
     store_estimate(i, loop.estimate(reading))
     wall = _time.perf_counter() - wall
+    cpu = _time.process_time() - cpu
     if progress and sys.stderr.isatty():
         sys.stderr.write("\n")
     n = i + 1
@@ -460,13 +465,18 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
                                "liftoff_force": settings.liftoff_force},
         "ft_sensor_in_sole": [float(v) for v in sim.ft_in_sole["left"]],
         "wall_time_s": wall,
+        "cpu_time_s": cpu,
         "real_time_factor": (float(data["t"][-1]) / wall) if wall > 0 else None,
+        # simulated time / CPU time of this process: the speed on an idle core (the wall-time
+        # factor also counts the time other processes held the CPU)
+        "real_time_factor_cpu": (float(data["t"][-1]) / cpu) if cpu > 0 else None,
         "loop_time_us": {k: _stats(loop_us[1:n, c]) for c, k in enumerate(
             ("estimation", "controller", "generator", "total"))},
         "estimator_tilt_error_deg": _stats(tilt_err),
         "ft_zmp_error_m": _stats(ft_zmp_err),
         "max_command_deviation_rad": float(np.max(np.abs(cmd_q[:n] - data["q"].reshape(n, -1)))),
         "min_command_distance": float(np.nanmin(cmd_md[:n])),
+        "zmp_tracking": zmp_tracking(cols, sc),
         "contact_events": touchdowns,
         "touchdown_timing": _touchdown_timing(touchdowns, data, sc),
     }
@@ -600,6 +610,24 @@ def _ft_zmp_error(cols, n: int, sensor_in_sole) -> np.ndarray:
             err[i] = float(np.hypot(num[0] / den - cols["gt_zmp_x"][i],
                                     num[1] / den - cols["gt_zmp_y"][i]))
     return err
+
+
+def zmp_tracking(cols, scenario) -> Dict[str, Any]:
+    """The ZMP from the F/T sensors (``meas_zmp``, averaged over each 5 ms cycle) against the
+    generator's ``zmp_ref``, from the first lift-off to 0.5 s after the last touch-down (or the
+    end of the run), no window left out: RMS and p99 [m] (the metric of issue 18)."""
+    t = np.asarray(cols["t"], dtype=float)
+    if not scenario.footsteps:
+        return {"rms": None, "p99": None, "max": None, "from": None, "to": None, "samples": 0}
+    t0 = scenario.step_start(0)
+    t1 = scenario.landing_time(len(scenario.footsteps) - 1) + 0.5
+    sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    err = np.hypot(cols["meas_zmp_x"][sel] - cols["zmp_ref_x"][sel],
+                   cols["meas_zmp_y"][sel] - cols["zmp_ref_y"][sel])
+    if err.size == 0:
+        return {"rms": None, "p99": None, "max": None, "from": t0, "to": t1, "samples": 0}
+    return {"rms": float(np.sqrt(np.mean(err ** 2))), "p99": float(np.percentile(err, 99)),
+            "max": float(np.max(err)), "from": t0, "to": t1, "samples": int(err.size)}
 
 
 def _stats(x) -> Dict[str, Optional[float]]:

@@ -20,7 +20,7 @@
 namespace legmotion {
 
 struct BaseEstimatorSettings {
-  double tilt_gain = 0.2;           ///< k_P [1/s] (time constant 5 s)
+  double tilt_gain = 0.1;           ///< k_P [1/s] (time constant 10 s)
   double bias_gain = 0.05;          ///< k_I [1/s^2]
   double gravity = 9.81;            ///< [m/s^2]
   double gate_acceleration = 3.0;   ///< [m/s^2]

@@ -12,6 +12,7 @@ void expose_landing_modifier(nb::module_& m);
 void expose_cog_generator(nb::module_& m);
 void expose_leg_qp(nb::module_& m);
 void expose_pattern_generator(nb::module_& m);
+void expose_walk_checks(nb::module_& m);
 void expose_sensors(nb::module_& m);
 void expose_sensor_model(nb::module_& m);
 void expose_base_estimator(nb::module_& m);
@@ -32,6 +33,7 @@ NB_MODULE(_core, m) {
   expose_leg_qp(m);
   expose_corrected_command(m);
   expose_pattern_generator(m);
+  expose_walk_checks(m);
   expose_sensors(m);
   expose_sensor_model(m);
   expose_base_estimator(m);

@@ -12,7 +12,7 @@ import os
 import sys
 from typing import List, Optional
 
-EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_REFUSED, EXIT_INTERNAL = 0, 1, 2, 3
 
 _DESCRIPTION = """\
 Reactive leg motion generation with geometric constraints (Kanehiro et al., IROS 2010).
@@ -48,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     except Exception:  # noqa: BLE001 - the core may be missing; --help must still work
         version = "unknown"
     parser.add_argument("--version", action="version", version=f"legmotion {version}")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an internal error (exit status 3), print the Python traceback")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run = sub.add_parser("run", help="run a scenario file and write a run directory",
                          description=_RUN_DESCRIPTION,
@@ -68,6 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    for command in (run, sim):  # --debug also after the command (SUPPRESS keeps the top-level one)
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                             help="on an internal error (exit status 3), print the traceback")
     return parser
 
 
@@ -154,10 +159,7 @@ def _simulate(args) -> int:
     return 0 if result.stayed_up else 1
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    """Console entry point; returns the exit status (``sys.exit(main())``)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _dispatch(parser: argparse.ArgumentParser, args) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_REFUSED
@@ -167,6 +169,37 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _simulate(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
+
+
+def _internal_error(error: BaseException) -> str:
+    """One line for an unexpected error (exit status 3), cut to about 200 characters."""
+    text = " ".join(str(error).split())
+    if len(text) > 160:
+        text = text[:157] + "..."
+    what = f"{type(error).__name__}: {text}" if text else type(error).__name__
+    return f"legmotion: internal error: {what} (run with --debug for the traceback)"
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Console entry point; returns the exit status (``sys.exit(main())``).
+
+    Exit status 3, one line on stderr, for any error that is not a refusal of the input (those
+    are exit status 2, handled where the input is read); ``--debug`` adds the traceback.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return _dispatch(parser, args)
+    except KeyboardInterrupt:
+        sys.stderr.write("legmotion: interrupted\n")
+        return 130
+    except (Exception, RecursionError, MemoryError) as e:  # noqa: BLE001 - the exit-3 contract
+        if getattr(args, "debug", False):
+            import traceback
+
+            traceback.print_exc(file=sys.stderr)
+        sys.stderr.write(_internal_error(e) + "\n")
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

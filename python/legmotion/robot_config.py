@@ -28,6 +28,7 @@ import numpy as np
 import yaml
 
 from legmotion import _core
+from legmotion.yaml_io import load_yaml_file
 
 __all__ = ["RobotConfigError", "load_robot_config", "bundled_robots", "models_dir"]
 
@@ -109,8 +110,7 @@ def load_robot_config(name_or_path: str | os.PathLike, base_dir: str | os.PathLi
     if not path.is_file():
         raise RobotConfigError("robot", f"robot config file '{path}' not found")
     try:
-        with open(path) as f:
-            doc = yaml.safe_load(f)
+        doc = load_yaml_file(path)  # the project's one YAML loader (legmotion.yaml_io)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else "YAML"

@@ -19,11 +19,11 @@ import dataclasses
 import difflib
 import math
 import os
-import re
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Tuple
 
-import yaml
+from legmotion.yaml_io import (MAX_MESSAGE_CHARS, LineMap, YamlError, cut, load_yaml, load_yaml_file,
+                               one_line as _one_line)
 
 __all__ = [
     "ScenarioError",
@@ -39,7 +39,26 @@ __all__ = [
 
 SIDES = ("left", "right")
 SWING_PLANNERS = ("minkowski", "straight")
+
+# Documented bounds (docs/scenario-format.md, "Bounds"): refused up front, so that every number
+# the run computes and writes stays finite and a run's size stays bounded.
 MAX_FOOTSTEPS = 4096
+MAX_COORDINATE = 1e4  # |x|, |y| [m]
+MAX_YAW_DEG = 360.0  # |yaw_deg| [deg]
+CONTROL_PERIOD_RANGE = (0.001, 0.05)  # [s]
+SINGLE_SUPPORT_RANGE = (0.2, 60.0)  # [s]
+MAX_PHASE = 60.0  # double support, initial and final double support [s]
+STEP_HEIGHT_RANGE = (0.0, 0.3)  # [m]
+MAX_WALK = 3600.0  # end of the walk [s]
+MAX_NAME_CHARS = 200
+# Generator keys: (low, high) inclusive [unit of the key].
+GENERATOR_RANGES = {
+    "safety_distance": (0.0, 0.5),  # [m]
+    "interaction_distance": (0.0, 2.0),  # [m]
+    "damping": (0.0, 100.0),  # [m/s], > 0
+    "foot_margin": (0.0, 0.5),  # [m]
+    "com_feedback": (0.0, 2.0),
+}
 # Sums of durations are compared with event times; allow for their rounding.
 _TIME_TOLERANCE = 1e-9
 _ROBOT_FILE_SUFFIXES = (".yaml", ".yml", ".json")
@@ -59,7 +78,9 @@ class ScenarioError(ValueError):
         self.line = line
         where = f" (line {line})" if line is not None and key_path is not None else ""
         head = f"{key_path}: " if key_path is not None else ""
-        super().__init__(f"{head}{reason}{where}")
+        # One line of at most about 200 characters: the key path and the line survive a cut.
+        room = max(40, MAX_MESSAGE_CHARS - len(head) - len(where))
+        super().__init__(f"{head}{cut(reason, room)}{where}")
 
     @property
     def key(self) -> Optional[str]:
@@ -187,91 +208,21 @@ class Scenario:
 
 
 # ---------------------------------------------------------------------------------------------
-# YAML loading with line numbers and duplicate-key detection
-
-
-class _Map(dict):
-    """A YAML mapping that remembers the line of each key and any duplicated key."""
-
-    def __init__(self):
-        super().__init__()
-        self.line: Optional[int] = None
-        self.key_lines: Dict[Any, int] = {}
-        self.duplicates: List[Any] = []
-
-
-class _Seq(list):
-    """A YAML sequence that remembers the line of each item."""
-
-    def __init__(self):
-        super().__init__()
-        self.line: Optional[int] = None
-        self.item_lines: List[int] = []
-
-
-class _Loader(yaml.SafeLoader):
-    pass
-
-
-# YAML 1.2 floats without a dot (1e-3), which PyYAML's YAML 1.1 resolver leaves as strings.
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-
-
-def _construct_map(loader: _Loader, node: yaml.MappingNode):
-    data = _Map()
-    yield data
-    data.line = node.start_mark.line + 1
-    loader.flatten_mapping(node)
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        try:
-            hash(key)
-        except TypeError:
-            key = str(key)
-        value = loader.construct_object(value_node, deep=True)
-        if key in data:
-            data.duplicates.append(key)
-        data[key] = value
-        data.key_lines[key] = key_node.start_mark.line + 1
-
-
-def _construct_seq(loader: _Loader, node: yaml.SequenceNode):
-    data = _Seq()
-    yield data
-    data.line = node.start_mark.line + 1
-    for item in node.value:
-        data.append(loader.construct_object(item, deep=True))
-        data.item_lines.append(item.start_mark.line + 1)
-
-
-_Loader.add_constructor("tag:yaml.org,2002:map", _construct_map)
-_Loader.add_constructor("tag:yaml.org,2002:seq", _construct_seq)
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+# YAML loading: the project's one loader (legmotion.yaml_io), errors as ScenarioError
 
 
 def _load_yaml(text: str) -> Any:
     try:
-        return yaml.load(text, Loader=_Loader)  # noqa: S506 (SafeLoader subclass)
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        problem = _one_line(e.problem or e.context or "invalid YAML")
-        if e.context and e.problem:
-            problem = f"{problem} ({_one_line(e.context)})"
-        if mark is not None:
-            line = mark.line + 1
-            raise ScenarioError(
-                None, f"line {line}, column {mark.column + 1}: YAML syntax error: {problem}", line
-            ) from None
-        raise ScenarioError(None, f"YAML syntax error: {problem}") from None
-    except yaml.YAMLError as e:
-        raise ScenarioError(None, f"YAML error: {_one_line(e)}") from None
+        return load_yaml(text)
+    except YamlError as e:
+        raise _yaml_refusal(e) from None
+
+
+def _yaml_refusal(e: YamlError) -> "ScenarioError":
+    if e.line is not None:
+        return ScenarioError(None, f"line {e.line}, {e.problem}" if e.problem.startswith("column")
+                             else f"line {e.line}: {e.problem}", e.line)
+    return ScenarioError(None, e.problem)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -279,7 +230,8 @@ def _load_yaml(text: str) -> Any:
 
 
 def _join(path: str, key: Any) -> str:
-    return f"{path}.{key}" if path else str(key)
+    key = cut(key, 40)
+    return f"{path}.{key}" if path else key
 
 
 def _show(value: Any) -> str:
@@ -292,7 +244,7 @@ def _show(value: Any) -> str:
         return "a mapping" if isinstance(value, dict) else "a list"
     if value is None:
         return "nothing (null)"
-    text = repr(value)
+    text = _one_line(repr(value))
     return text if len(text) <= 40 else text[:37] + "..."
 
 
@@ -302,7 +254,7 @@ class _Node:
     def __init__(self, data: Any, path: str, line: Optional[int], allowed: Tuple[str, ...],
                  what: str = "a mapping"):
         if data is None:
-            data = _Map()
+            data = LineMap()
         if not isinstance(data, dict):
             raise ScenarioError(path or "scenario", f"must be {what}, got {_show(data)}", line)
         self.data = data
@@ -312,7 +264,7 @@ class _Node:
             raise ScenarioError(_join(path, key), "duplicate key", self.key_line(key))
         for key in data:
             if key not in allowed:
-                hint = difflib.get_close_matches(str(key), allowed, n=1)
+                hint = difflib.get_close_matches(str(key)[:100], allowed, n=1)
                 more = (f"; did you mean {hint[0]}?" if hint
                         else f" (expected one of {', '.join(allowed)})")
                 raise self.err(key, f"unknown key{more}")
@@ -338,9 +290,25 @@ class _Node:
         value = self.raw(key, default, required)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.err(key, f"must be a number, got {_show(value)}")
-        value = float(value)
+        shown = _show(value)
+        value = float(value)  # a HugeInt (400 digits) is infinite, never an OverflowError
         if not math.isfinite(value):
-            raise self.err(key, f"must be a finite number, got {_show(value)}")
+            raise self.err(key, f"must be a finite number, got {shown}")
+        return value
+
+    def bounded(self, key: str, low: float, high: float, unit: str,
+                default: Optional[float] = None, required: bool = False,
+                low_open: bool = False) -> float:
+        """A finite number in [low, high] (or (low, high] with ``low_open``)."""
+        value = self.number(key, default, required)
+        if value < low or (low_open and value == low) or value > high:
+            if low_open:
+                rule = f"must be positive and at most {high:g}{unit}"
+            elif low == -high:
+                rule = f"must be within +-{high:g}{unit}"
+            else:
+                rule = f"must be between {low:g} and {high:g}{unit}"
+            raise self.err(key, f"{rule}, got {value:.6g}{unit}")
         return value
 
     def integer(self, key: str, required: bool = False) -> int:
@@ -349,7 +317,7 @@ class _Node:
             if isinstance(value, float) and math.isfinite(value) and value.is_integer():
                 return int(value)
             raise self.err(key, f"must be an integer, got {_show(value)}")
-        return value
+        return int(value)
 
     def boolean(self, key: str, default: bool) -> bool:
         value = self.raw(key, default)
@@ -368,7 +336,10 @@ class _Node:
         value = self.raw(key, default, required)
         if isinstance(value, bool) or not isinstance(value, (str, int, float)):
             raise self.err(key, f"must be text, got {_show(value)}")
-        return str(value)
+        value = str(value)
+        if len(value) > MAX_NAME_CHARS:
+            raise self.err(key, f"at most {MAX_NAME_CHARS} characters, got {len(value)}")
+        return value
 
     def child(self, key: str, allowed: Tuple[str, ...], required: bool = False) -> "_Node":
         value = self.raw(key, None, required)
@@ -387,20 +358,25 @@ class _Node:
                 for i, item in enumerate(value)]
 
 
-def _positive_duration(node: _Node, key: str, default: float, control_period: float) -> float:
+def _duration(node: _Node, key: str, default: float, control_period: float,
+              low: float, high: float) -> float:
+    """A phase duration: at least ``low`` and one control period, at most ``high`` [s]."""
     value = node.number(key, default)
     if value <= 0.0:
-        raise node.err(key, f"must be positive, got {value!r} s")
+        raise node.err(key, f"must be positive, got {value:.6g} s")
     if value < control_period:
-        raise node.err(key, f"must be at least one control period ({control_period!r} s), got {value!r} s")
+        raise node.err(key, f"must be at least one control period ({control_period:g} s), "
+                            f"got {value:.6g} s")
+    if value < low or value > high:
+        raise node.err(key, f"must be between {low:g} and {high:g} s, got {value:.6g} s")
     return value
 
 
 def _height(node: _Node, key: str, default: float) -> float:
     value = node.number(key, default)
     if value < 0.0:
-        raise node.err(key, f"must be non-negative, got {value!r} m")
-    return value
+        raise node.err(key, f"must be non-negative, got {value:.6g} m")
+    return node.bounded(key, *STEP_HEIGHT_RANGE, " m", default)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -409,19 +385,26 @@ def _height(node: _Node, key: str, default: float) -> float:
 
 def _parse_timing(node: _Node, control_period: float, defaults: TimingSpec) -> TimingSpec:
     return TimingSpec(
-        single_support=_positive_duration(node, "single_support", defaults.single_support, control_period),
-        double_support=_positive_duration(node, "double_support", defaults.double_support, control_period),
+        single_support=_duration(node, "single_support", defaults.single_support, control_period,
+                                 *SINGLE_SUPPORT_RANGE),
+        double_support=_duration(node, "double_support", defaults.double_support, control_period,
+                                 0.0, MAX_PHASE),
         step_height=_height(node, "step_height", defaults.step_height),
     )
 
 
 def _parse_pose(node: _Node) -> Tuple[float, float, float]:
-    return (node.number("x", required=True), node.number("y", required=True),
-            node.number("yaw_deg", 0.0))
+    return (node.bounded("x", -MAX_COORDINATE, MAX_COORDINATE, " m", required=True),
+            node.bounded("y", -MAX_COORDINATE, MAX_COORDINATE, " m", required=True),
+            node.bounded("yaw_deg", -MAX_YAW_DEG, MAX_YAW_DEG, " deg", 0.0))
 
 
-def _parse_generator(node: _Node) -> GeneratorOptions:
+def _parse_generator(node: _Node, control_period: float, period_line: Optional[int]
+                     ) -> GeneratorOptions:
     d = GeneratorOptions()
+    for key, (low, high) in GENERATOR_RANGES.items():
+        unit = "" if key == "com_feedback" else (" m/s" if key == "damping" else " m")
+        node.bounded(key, low, high, unit, getattr(d, key), low_open=key == "damping")
     opts = GeneratorOptions(
         collision_avoidance=node.boolean("collision_avoidance", d.collision_avoidance),
         joint_limits=node.boolean("joint_limits", d.joint_limits),
@@ -446,6 +429,16 @@ def _parse_generator(node: _Node) -> GeneratorOptions:
         raise node.err("foot_margin", f"must be non-negative, got {opts.foot_margin!r} m")
     if not 0.0 <= opts.com_feedback <= 2.0:
         raise node.err("com_feedback", f"must be between 0 and 2, got {opts.com_feedback!r}")
+    # The discrete sphere damper must not overshoot d_s in one cycle (solver/leg_qp.hpp): name
+    # the key the user wrote (damping, the distances, or else the control period).
+    room = opts.interaction_distance - opts.safety_distance
+    if control_period * opts.damping > room:
+        rule = (f"control_period * damping ({control_period:g} s * {opts.damping:g} m/s) must not "
+                f"exceed interaction_distance - safety_distance ({room:g} m)")
+        for key in ("damping", "interaction_distance", "safety_distance"):
+            if node.has(key):
+                raise node.err(key, rule)
+        raise ScenarioError("control_period", rule, period_line)
     return opts
 
 
@@ -493,11 +486,12 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
 
     control_period = root.number("control_period", 0.005)
     if control_period <= 0.0:
-        raise root.err("control_period", f"must be positive, got {control_period!r} s")
+        raise root.err("control_period", f"must be positive, got {control_period:.6g} s")
+    root.bounded("control_period", *CONTROL_PERIOD_RANGE, " s", 0.005)
 
     timing = _parse_timing(root.child("timing", _TIMING_KEYS), control_period, TimingSpec())
-    initial_ds = _positive_duration(root, "initial_double_support", 1.0, control_period)
-    final_ds = _positive_duration(root, "final_double_support", 1.0, control_period)
+    initial_ds = _duration(root, "initial_double_support", 1.0, control_period, 0.0, MAX_PHASE)
+    final_ds = _duration(root, "final_double_support", 1.0, control_period, 0.0, MAX_PHASE)
 
     start = None
     if root.has("start"):
@@ -524,7 +518,8 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
         steps.append(StepSpec(i, side, x, y, yaw_deg, own.single_support, own.double_support,
                               own.step_height))
 
-    generator = _parse_generator(root.child("generator", _GENERATOR_KEYS))
+    generator = _parse_generator(root.child("generator", _GENERATOR_KEYS), control_period,
+                                 root.key_line("control_period"))
 
     scenario = Scenario(name=name, robot=robot, control_period=control_period, timing=timing,
                         initial_double_support=initial_ds, final_double_support=final_ds,
@@ -533,13 +528,16 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
 
     events: List[EventSpec] = []
     end = scenario.end_time
+    if end > MAX_WALK:
+        raise root.err("footsteps", f"the walk lasts {end:.6g} s; at most {MAX_WALK:g} s "
+                                    "(1 hour) from the start to the end of the final double support")
     for k, (item, path, line) in enumerate(root.items("events")):
         node = _Node(item, path, line, _EVENT_KEYS)
         time = node.number("time", required=True)
         if time < 0.0:
-            raise node.err("time", f"must be non-negative, got {time!r} s")
+            raise node.err("time", f"must be non-negative, got {time:.6g} s")
         if time > end + _TIME_TOLERANCE:
-            raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time!r} s")
+            raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time:.6g} s")
         step = node.integer("step", required=True)
         if not 0 <= step < len(steps):
             raise node.err("step", f"no footstep {step}: footsteps has indices 0..{len(steps) - 1}")
@@ -554,11 +552,11 @@ def load_scenario(path: str) -> Scenario:
     """Reads and validates a scenario file. Raises :class:`ScenarioError` (one-line message)."""
     path = os.path.abspath(os.fspath(path))
     try:
-        with open(path, "r", encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as e:
-        reason = e.strerror if isinstance(e, OSError) and e.strerror else _one_line(e)
-        raise ScenarioError(None, f"{path}: cannot read the scenario: {reason}") from None
+        data = load_yaml_file(path)
+    except YamlError as e:
+        if e.line is None:
+            raise ScenarioError(None, f"{cut(path, 100)}: {e.problem}") from None
+        raise _yaml_refusal(e) from None
     stem = os.path.splitext(os.path.basename(path))[0]
-    return parse_scenario(_load_yaml(text), base_dir=os.path.dirname(path), source=path,
+    return parse_scenario(data, base_dir=os.path.dirname(path), source=path,
                           default_name=stem)

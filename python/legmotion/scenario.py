@@ -290,11 +290,10 @@ class _Node:
         value = self.raw(key, default, required)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.err(key, f"must be a number, got {_show(value)}")
-        shown = _show(value)
-        value = float(value)  # a HugeInt (400 digits) is infinite, never an OverflowError
-        if not math.isfinite(value):
-            raise self.err(key, f"must be a finite number, got {shown}")
-        return value
+        number = float(value)  # a HugeInt (400 digits) is infinite, never an OverflowError
+        if not math.isfinite(number):
+            raise self.err(key, f"must be a finite number, got {_show(value)}")
+        return number
 
     def bounded(self, key: str, low: float, high: float, unit: str,
                 default: Optional[float] = None, required: bool = False,

@@ -199,8 +199,22 @@ for _tag in ("tag:yaml.org,2002:binary", "tag:yaml.org,2002:timestamp", "tag:yam
 _Constructor.add_constructor(None, _construct_undefined)
 
 
-class _Loader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser,
-              yaml.composer.Composer, _Constructor, _Resolver):
+class _BoundedComposer(yaml.composer.Composer):
+    """PyYAML's composer (not libyaml's, which recurses without a bound) with a depth bound."""
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise YamlError(f"nested more than {MAX_DEPTH} levels deep", mark.line + 1, mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+class _PyLoader(_BoundedComposer, yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser,
+                _Constructor, _Resolver):
     """SafeLoader's parts with the core-schema resolver, a depth bound and an alias bound."""
 
     def __init__(self, stream):
@@ -212,15 +226,25 @@ class _Loader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser,
         _Resolver.__init__(self)
         self._depth = 0
 
-    def compose_node(self, parent, index):
-        self._depth += 1
-        try:
-            if self._depth > MAX_DEPTH:
-                mark = self.peek_event().start_mark
-                raise YamlError(f"nested more than {MAX_DEPTH} levels deep", mark.line + 1, mark)
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+
+try:
+    from yaml.cyaml import CParser as _CParser
+except ImportError:  # pragma: no cover - PyYAML without libyaml
+    _CParser = None
+if _CParser is not None:
+    class _CLoader(_BoundedComposer, _CParser, _Constructor, _Resolver):
+        """The same, with libyaml's scanner and parser for the events (about 10 times faster)."""
+
+        def __init__(self, stream):
+            _CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            _Constructor.__init__(self)
+            _Resolver.__init__(self)
+            self._depth = 0
+
+    _Loader = _CLoader
+else:  # pragma: no cover - PyYAML without libyaml
+    _Loader = _PyLoader
 
 
 def _check_aliases(root: Any) -> None:

@@ -1,0 +1,6 @@
+# refused: timing.step_height
+timing: {step_height: .inf}
+robot: hrp2like
+footsteps:
+  - {side: right, x: 0.1, y: -0.095}
+  - {side: left, x: 0.2, y: 0.095}

@@ -3,7 +3,8 @@
 ``legmotion run SCENARIO --out DIR`` runs a scenario file and writes DIR (trajectory.csv,
 footprints.json, report.json, figures/). Exit status: 0 the walk completed; 1 it ran but could
 not complete (the files are written, with ``success: false`` and the reason in ``failure``);
-2 the input was refused: one line on stderr naming the key, nothing written.
+2 the input was refused: one line on stderr naming the key, nothing written; 3 an internal error:
+one line on stderr (the traceback with ``--debug``).
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
         version = "unknown"
     parser.add_argument("--version", action="version", version=f"legmotion {version}")
     parser.add_argument("--debug", action="store_true",
-                        help="on an internal error (exit status 3), print the Python traceback")
+                        help="on an internal error, print the traceback (exit status 3)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run = sub.add_parser("run", help="run a scenario file and write a run directory",
                          description=_RUN_DESCRIPTION,
@@ -70,9 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
-    for command in (run, sim):  # --debug also after the command (SUPPRESS keeps the top-level one)
-        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
-                             help="on an internal error (exit status 3), print the traceback")
+    for p in (run, sim):
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="on an internal error, print the traceback (exit status 3)")
     return parser
 
 
@@ -159,46 +160,37 @@ def _simulate(args) -> int:
     return 0 if result.stayed_up else 1
 
 
-def _dispatch(parser: argparse.ArgumentParser, args) -> int:
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return EXIT_REFUSED
-    if args.command == "run":
-        return _run(args)
-    if args.command == "simulate":
-        return _simulate(args)
-    parser.error(f"unknown command {args.command}")
-    return EXIT_REFUSED
+_COMMANDS = {"run": _run, "simulate": _simulate}
 
 
-def _internal_error(error: BaseException) -> str:
-    """One line for an unexpected error (exit status 3), cut to about 200 characters."""
-    text = " ".join(str(error).split())
-    if len(text) > 160:
-        text = text[:157] + "..."
-    what = f"{type(error).__name__}: {text}" if text else type(error).__name__
-    return f"legmotion: internal error: {what} (run with --debug for the traceback)"
+def _one_line(text: str, limit: int = 300) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """Console entry point; returns the exit status (``sys.exit(main())``).
-
-    Exit status 3, one line on stderr, for any error that is not a refusal of the input (those
-    are exit status 2, handled where the input is read); ``--debug`` adds the traceback.
-    """
+    """Console entry point; returns the exit status (``sys.exit(main())``)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_REFUSED
+    command = _COMMANDS.get(args.command)
+    if command is None:
+        parser.error(f"unknown command {args.command}")
+
     try:
-        return _dispatch(parser, args)
+        return command(args)
     except KeyboardInterrupt:
-        sys.stderr.write("legmotion: interrupted\n")
+        sys.stderr.write("interrupted (nothing was written)\n")
         return 130
-    except (Exception, RecursionError, MemoryError) as e:  # noqa: BLE001 - the exit-3 contract
+    except Exception as e:  # noqa: BLE001 - an internal error: one line, traceback on request
         if getattr(args, "debug", False):
             import traceback
 
-            traceback.print_exc(file=sys.stderr)
-        sys.stderr.write(_internal_error(e) + "\n")
+            traceback.print_exc()
+        sys.stderr.write(f"legmotion {args.command}: internal error: {type(e).__name__}: "
+                         f"{_one_line(e)} (run with --debug for the traceback)\n")
         return EXIT_INTERNAL
 
 

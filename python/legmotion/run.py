@@ -48,7 +48,11 @@ _PHASE_NAMES = {"InitialDouble": "initial_double", "Single": "single", "Double":
                 "FinalDouble": "final_double"}
 _CHANGE_NAMES = {"Applied": "applied", "Frozen": "frozen", "AlreadyLanded": "already_landed"}
 # Generator settings fields -> scenario keys, to name the key when the generator refuses one.
-_SETTING_KEYS = {"control_period": "control_period", "minkowski_planner": "generator.swing_planner"}
+_SETTING_KEYS = {"control_period": "control_period", "minkowski_planner": "generator.swing_planner",
+                 "start": "start"}
+# Derived from control_period (no scenario key of their own): name the key the file holds.
+_SETTING_KEYS.update(joint_damping="control_period", task_gain="control_period",
+                     preview_horizon="control_period")
 # Edge samples of the finite differences left out of the ZMP error (as shared/tools/check_run.py).
 _ZMP_EDGE = 3
 _SAME_POSITION = 1e-9  # [m]

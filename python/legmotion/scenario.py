@@ -19,6 +19,7 @@ import dataclasses
 import difflib
 import math
 import os
+import re
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -229,8 +230,16 @@ def _yaml_refusal(e: YamlError) -> "ScenarioError":
 # Validation helpers
 
 
+_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_+-]+$")
+
+
 def _join(path: str, key: Any) -> str:
-    key = cut(key, 40)
+    if key is None or isinstance(key, bool):  # a key written as null, ~, an empty anchor, true
+        key = {None: "null", True: "true", False: "false"}[key]
+    key = str(key)
+    if not _PLAIN_KEY.match(key):  # spaces, tabs, dots, brackets, colons: quoted, unambiguous
+        key = repr(key)
+    key = key if len(key) <= 40 else key[:37] + "..."
     return f"{path}.{key}" if path else key
 
 

@@ -201,12 +201,12 @@ def test_an_internal_error_exits_3_with_one_line(tmp_path, capsys, monkeypatch):
     def broken(args):
         raise RuntimeError("something inside broke\nacross lines " + "x" * 500)
 
-    monkeypatch.setattr(cli, "_run", broken)
+    monkeypatch.setitem(cli._COMMANDS, "run", broken)
     (tmp_path / "s.yaml").write_text(BASE)
     code = cli.main(["run", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 3
-    assert len(err.strip().splitlines()) == 1 and len(err.strip()) <= 250, err
+    assert len(err.strip().splitlines()) == 1 and len(err.strip()) <= 400, err
     assert "internal error: RuntimeError: something inside broke across lines" in err
     assert "--debug" in err and "Traceback" not in err
 
@@ -222,7 +222,7 @@ def test_recursion_and_memory_errors_are_internal_errors(tmp_path, capsys, monke
         def broken(args, exc=exc):
             raise exc
 
-        monkeypatch.setattr(cli, "_run", broken)
+        monkeypatch.setitem(cli._COMMANDS, "run", broken)
         assert cli.main(["run", "x.yaml", "--out", str(tmp_path / "o")]) == 3
         assert "internal error" in capsys.readouterr().err
 

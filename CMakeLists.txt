@@ -50,6 +50,11 @@ if(LEGMOTION_BUILD_PYTHON)
   # The cmeel libraries live beside the package in site-packages (shared/BUILDING.md).
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
   install(TARGETS _core LIBRARY DESTINATION legmotion)
+  # Type stubs of the extension (nanobind's stubgen, run on the built module), shipped in the
+  # wheel beside it; python/legmotion/py.typed marks the package as typed.
+  nanobind_add_stub(_core_stub MODULE _core OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi"
+                    PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION legmotion)
 endif()
 
 # ---- tests: every tests/cpp/<area>/test_<stem>.cpp is one executable

@@ -21,18 +21,16 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     robot, _ = load_robot_config("hrp2like")
-    gen = lm.PatternGenerator(robot, lm.GeneratorSettings(), lm.Pose2(0.0, 0.095, 0.0),
-                              lm.Pose2(0.0, -0.095, 0.0), initial_double_support=0.6,
+    gen = lm.PatternGenerator(robot, lm.GeneratorSettings(), start_left=lm.Pose2(x=0.0, y=0.095),
+                              start_right=lm.Pose2(x=0.0, y=-0.095), initial_double_support=0.6,
                               final_double_support=1.0)
     planned = 0
 
     def plan_next():
         nonlocal planned
-        f = lm.Footstep()
-        f.side = lm.Side.Right if planned % 2 == 0 else lm.Side.Left
-        y = -0.095 if f.side == lm.Side.Right else 0.095
-        f.pose = lm.Pose2(0.15 * (planned + 1), y, 0.0)
-        gen.add_footstep(f)
+        side = lm.Side.Right if planned % 2 == 0 else lm.Side.Left
+        y = -0.095 if side == lm.Side.Right else 0.095
+        gen.add_footstep(lm.Footstep(side=side, pose=lm.Pose2(x=0.15 * (planned + 1), y=y)))
         planned += 1
 
     plan_next()
@@ -48,7 +46,7 @@ def main(argv=None):
         worst_us = max(worst_us, out.time_us.total)
         if not changed and out.phase.kind == lm.PhaseKind.Single and out.phase.step == 2 and \
                 out.t - out.phase.t_start > 0.3:
-            status = gen.change_footstep(2, lm.Pose2(0.47, -0.12, math.radians(10)))
+            status = gen.change_footstep(2, lm.Pose2(x=0.47, y=-0.12, yaw=math.radians(10)))
             print(f"t={out.t:.3f} moved footstep 2 mid-swing: {status.name}")
             changed = True
         if out.footprints_changed:

@@ -4,13 +4,17 @@
 #include "legmotion/cog/cog_generator.hpp"
 #include "legmotion/cog/preview_control.hpp"
 #include "legmotion/cog/zmp_reference.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 void expose_cog_generator(nb::module_& m) {
   nb::class_<CogSettings>(m, "CogSettings",
                           "Settings of the COG pattern generator (cart-table preview control).")
+      .def(readable_repr())
       .def("__init__",
            [](CogSettings* s, double control_period, double com_height, double gravity,
               double preview_horizon, double weight_zmp, double weight_input) {
@@ -32,6 +36,7 @@ void expose_cog_generator(nb::module_& m) {
       .def("validate", &CogSettings::validate);
 
   nb::class_<CogState>(m, "CogState", "COG [m, m/s, m/s^2] and the ZMPs of one cycle (world).")
+      .def(readable_repr())
       .def_prop_ro("position", [](const CogState& s) { return Eigen::Vector3d(s.position); })
       .def_prop_ro("velocity", [](const CogState& s) { return Eigen::Vector3d(s.velocity); })
       .def_prop_ro("acceleration",
@@ -40,6 +45,7 @@ void expose_cog_generator(nb::module_& m) {
       .def_prop_ro("zmp_plan", [](const CogState& s) { return Eigen::Vector2d(s.zmp_plan); });
 
   nb::class_<WaistReference>(m, "WaistReference", "Waist position [m], velocity, yaw [rad].")
+      .def(readable_repr())
       .def_prop_ro("position", [](const WaistReference& w) { return Eigen::Vector3d(w.position); })
       .def_prop_ro("velocity", [](const WaistReference& w) { return Eigen::Vector3d(w.velocity); })
       .def_ro("yaw", &WaistReference::yaw)

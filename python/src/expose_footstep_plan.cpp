@@ -1,13 +1,16 @@
 #include <nanobind/nanobind.h>
 
 #include "legmotion/footstep_plan.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 void expose_footstep_plan(nb::module_& m) {
   nb::class_<Footstep>(m, "Footstep")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("side", &Footstep::side)
       .def_rw("pose", &Footstep::pose)
       .def_rw("single_support", &Footstep::single_support)
@@ -21,6 +24,7 @@ void expose_footstep_plan(nb::module_& m) {
       .value("FinalDouble", PhaseInfo::Kind::FinalDouble);
 
   nb::class_<PhaseInfo>(m, "PhaseInfo")
+      .def(readable_repr())
       .def_ro("kind", &PhaseInfo::kind)
       .def_ro("step", &PhaseInfo::step)
       .def_ro("t_start", &PhaseInfo::t_start)

@@ -2,13 +2,16 @@
 #include <nanobind/nanobind.h>
 
 #include "legmotion/landing/landing_modifier.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 void expose_landing_modifier(nb::module_& m) {
   nb::class_<OverlapResult>(m, "OverlapResult")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("modified", &OverlapResult::modified)
       .def_prop_ro("translation", [](const OverlapResult& r) -> Eigen::Vector2d { return r.translation; })
       .def_rw("landing", &OverlapResult::landing);

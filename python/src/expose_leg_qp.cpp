@@ -7,9 +7,12 @@
 #include <nanobind/stl/vector.h>
 
 #include "legmotion/solver/leg_qp.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 namespace {
 
@@ -42,13 +45,14 @@ void expose_leg_qp(nb::module_& m) {
   m.attr("INACTIVE_BOUND") = kInactiveBound;
 
   nb::class_<SphereDamperParameters>(m, "SphereDamperParameters", "d_s, d_i, xi of Eq. (2).")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("safety_distance", &SphereDamperParameters::safety_distance)
       .def_rw("interaction_distance", &SphereDamperParameters::interaction_distance)
       .def_rw("damping", &SphereDamperParameters::damping)
       .def("validate", &SphereDamperParameters::validate);
 
   nb::class_<SpherePairDamper>(m, "SpherePairDamper", "One row of Eq. (3): row . qdot >= bound.")
+      .def(readable_repr())
       .def_ro("row", &SpherePairDamper::row)
       .def_ro("bound", &SpherePairDamper::bound)
       .def_ro("distance", &SpherePairDamper::distance)
@@ -67,13 +71,14 @@ void expose_leg_qp(nb::module_& m) {
       nb::arg("fallback_normal") = Eigen::Vector3d::UnitY().eval(), "Eq. (2)-(3) for one pair of spheres.");
 
   nb::class_<JointDamperParameters>(m, "JointDamperParameters", "xi_v, q_i, q_s of Eq. (5)-(6).")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("damping", &JointDamperParameters::damping)
       .def_rw("influence", &JointDamperParameters::influence)
       .def_rw("safety", &JointDamperParameters::safety)
       .def("validate", &JointDamperParameters::validate);
 
   nb::class_<JointVelocityBounds>(m, "JointVelocityBounds")
+      .def(readable_repr())
       .def_ro("lower", &JointVelocityBounds::lower)
       .def_ro("upper", &JointVelocityBounds::upper);
 
@@ -87,7 +92,7 @@ void expose_leg_qp(nb::module_& m) {
 
   // ---- stiffness schedule, W_e of Eq. (7)-(9)
   nb::class_<StiffnessScheduleSettings>(m, "StiffnessScheduleSettings")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("high", &StiffnessScheduleSettings::high)
       .def_rw("low", &StiffnessScheduleSettings::low)
       .def_rw("hold_fraction", &StiffnessScheduleSettings::hold_fraction)
@@ -102,7 +107,7 @@ void expose_leg_qp(nb::module_& m) {
 
   // ---- the QP, Eq. (7)-(9), (12)
   nb::class_<LegQpSettings>(m, "LegQpSettings")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("control_period", &LegQpSettings::control_period)
       .def_rw("collision_avoidance", &LegQpSettings::collision_avoidance)
       .def_rw("joint_limits", &LegQpSettings::joint_limits)
@@ -128,6 +133,7 @@ void expose_leg_qp(nb::module_& m) {
       .def("joint_damper", &LegQpSettings::joint_damper);
 
   nb::class_<LegQpModel>(m, "LegQpModel", "Joint limits and collision geometry the QP needs.")
+      .def(readable_repr())
       .def(nb::init<>())
       .def_rw("lower_limits", &LegQpModel::lower_limits)
       .def_rw("upper_limits", &LegQpModel::upper_limits)
@@ -138,6 +144,7 @@ void expose_leg_qp(nb::module_& m) {
       .def("validate", &LegQpModel::validate);
 
   nb::class_<TaskReference>(m, "TaskReference", "Pose (4x4) and feed-forward velocity [v; w] in the support-sole frame.")
+      .def(readable_repr())
       .def(nb::init<>())
       .def("__init__",
            [](TaskReference* r, const Eigen::Matrix4d& pose, const Eigen::Matrix<double, 6, 1>& velocity) {
@@ -157,6 +164,7 @@ void expose_leg_qp(nb::module_& m) {
   m.def("to_string", [](QpStatus s) { return to_string(s); }, nb::arg("status"));
 
   nb::class_<LegQpResult>(m, "LegQpResult")
+      .def(readable_repr())
       .def_ro("qdot", &LegQpResult::qdot)
       .def_ro("e", &LegQpResult::e)
       .def_ro("status", &LegQpResult::status)

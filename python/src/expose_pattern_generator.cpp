@@ -5,13 +5,16 @@
 
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/pattern_generator.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 void expose_pattern_generator(nb::module_& m) {
   nb::class_<GeneratorSettings>(m, "GeneratorSettings")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("control_period", &GeneratorSettings::control_period)
       .def_rw("collision_avoidance", &GeneratorSettings::collision_avoidance)
       .def_rw("joint_limits", &GeneratorSettings::joint_limits)
@@ -37,6 +40,7 @@ void expose_pattern_generator(nb::module_& m) {
       .value("AlreadyLanded", ChangeStatus::AlreadyLanded);
 
   nb::class_<RealizedFootstep>(m, "RealizedFootstep")
+      .def(readable_repr())
       .def_ro("step", &RealizedFootstep::step)
       .def_ro("side", &RealizedFootstep::side)
       .def_ro("given", &RealizedFootstep::given)
@@ -46,6 +50,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("landed", &RealizedFootstep::landed);
 
   nb::class_<StageTimes>(m, "StageTimes")
+      .def(readable_repr())
       .def_ro("cog", &StageTimes::cog)
       .def_ro("swing", &StageTimes::swing)
       .def_ro("kinematics", &StageTimes::kinematics)
@@ -54,6 +59,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("total", &StageTimes::total);
 
   nb::class_<CycleOutput>(m, "CycleOutput")
+      .def(readable_repr())
       .def_ro("t", &CycleOutput::t)
       .def_ro("phase", &CycleOutput::phase)
       .def_ro("support", &CycleOutput::support)

@@ -6,9 +6,12 @@
 #include <nanobind/stl/vector.h>
 
 #include "legmotion/model/robot_model.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 namespace {
 Eigen::Matrix4d to_matrix(const Eigen::Isometry3d& T) { return T.matrix(); }
@@ -16,7 +19,7 @@ Eigen::Matrix4d to_matrix(const Eigen::Isometry3d& T) { return T.matrix(); }
 
 void expose_robot_model(nb::module_& m) {
   nb::class_<CollisionSphere>(m, "CollisionSphere")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("name", &CollisionSphere::name)
       .def_rw("link", &CollisionSphere::link)
       .def_rw("center", &CollisionSphere::center)
@@ -24,7 +27,7 @@ void expose_robot_model(nb::module_& m) {
 
   nb::class_<RobotConfig>(m, "RobotConfig",
                           "Leg joints, sole frames, sole polygon and collision geometry of a biped.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("name", &RobotConfig::name)
       .def_rw("urdf_path", &RobotConfig::urdf_path)
       .def_rw("root_link", &RobotConfig::root_link)

@@ -7,9 +7,12 @@
 #include "legmotion/swing/hoff_arbib.hpp"
 #include "legmotion/swing/swing_path.hpp"
 #include "legmotion/swing/swing_trajectory.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 namespace {
 
@@ -60,6 +63,7 @@ void expose_swing_trajectory(nb::module_& m) {
 
   // hoff_arbib.hpp: functions return the new state instead of updating in place.
   nb::class_<HoffArbibState>(m, "HoffArbibState")
+      .def(readable_repr())
       .def(nb::init<>())
       .def("__init__", [](HoffArbibState* s, double x, double v, double a) { new (s) HoffArbibState{x, v, a}; },
            nb::arg("x"), nb::arg("v") = 0.0, nb::arg("a") = 0.0)
@@ -90,7 +94,7 @@ void expose_swing_trajectory(nb::module_& m) {
       .value("Straight", SwingPlanner::Straight);
 
   nb::class_<SwingSettings>(m, "SwingSettings")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("control_period", &SwingSettings::control_period)
       .def_rw("t_offset_ratio", &SwingSettings::t_offset_ratio)
       .def_rw("freeze_window_ratio", &SwingSettings::freeze_window_ratio)
@@ -99,6 +103,7 @@ void expose_swing_trajectory(nb::module_& m) {
       .def("validate", &SwingSettings::validate);
 
   nb::class_<SwingReference>(m, "SwingReference", "Swing sole origin reference, world frame.")
+      .def(readable_repr())
       .def(nb::init<>())
       .def_prop_ro("position", [](const SwingReference& r) -> Eigen::Vector3d { return r.position; })
       .def_prop_ro("velocity", [](const SwingReference& r) -> Eigen::Vector3d { return r.velocity; })

@@ -9,15 +9,19 @@ input) or an ``@example`` on the fuzzer.
 """
 import os
 
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 
 LONG = os.environ.get("LEGMOTION_FUZZ_LONG", os.environ.get("LEGMOTION_LONG", "")) not in ("", "0")
 FACTOR = int(os.environ.get("LEGMOTION_FUZZ_FACTOR", "50")) if LONG else 1
 
 
-def fuzz_settings(examples: int):
-    """Settings for a fuzzer of ``examples`` examples in CI."""
-    common = dict(deadline=None, print_blob=True,
+def fuzz_settings(examples: int, shrink: bool = True):
+    """Settings for a fuzzer of ``examples`` examples in CI. ``shrink=False`` for expensive
+    examples: CI reports the failing example as found instead of minutes of shrinking."""
+    phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target]
+    if shrink or LONG:
+        phases.append(Phase.shrink)
+    common = dict(deadline=None, print_blob=True, phases=phases,
                   suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                          HealthCheck.filter_too_much,
                                          HealthCheck.function_scoped_fixture])

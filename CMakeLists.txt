@@ -52,9 +52,17 @@ if(LEGMOTION_BUILD_PYTHON)
   install(TARGETS _core LIBRARY DESTINATION legmotion)
   # Type stubs of the extension (nanobind's stubgen, run on the built module), shipped in the
   # wheel beside it; python/legmotion/py.typed marks the package as typed.
+  # cmake/stub_keywords.py then types the keyword constructors (one keyword per settable field).
   nanobind_add_stub(_core_stub MODULE _core OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi"
                     PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core)
-  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION legmotion)
+  set(LEGMOTION_STUB "${CMAKE_CURRENT_BINARY_DIR}/stubs/_core.pyi")
+  add_custom_command(OUTPUT "${LEGMOTION_STUB}"
+    COMMAND "${CMAKE_COMMAND}" -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/stubs"
+    COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/cmake/stub_keywords.py"
+            "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" "${LEGMOTION_STUB}"
+    DEPENDS _core_stub "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" "${PROJECT_SOURCE_DIR}/cmake/stub_keywords.py")
+  add_custom_target(_core_stub_keywords ALL DEPENDS "${LEGMOTION_STUB}")
+  install(FILES "${LEGMOTION_STUB}" DESTINATION legmotion)
 endif()
 
 # ---- tests: every tests/cpp/<area>/test_<stem>.cpp is one executable

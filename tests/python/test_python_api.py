@@ -76,3 +76,6 @@ def test_type_stubs_and_py_typed_are_shipped():
     for name in ("class PatternGenerator", "class GeneratorSettings", "class Footstep",
                  "class Pose2", "def step(self)", "def change_footstep("):
         assert name in text, name
+    # keyword constructors typed field by field (cmake/stub_keywords.py)
+    assert "def __init__(self, *, side: Side = ..., pose: Pose2 = ..., single_support: float" in text
+    assert "**kwargs" not in text

@@ -202,8 +202,10 @@ def test_random_online_walks_hold_every_invariant_every_cycle(robot, walk, edits
     gen, past_tight = walk_online(robot, footsteps, events_of(footsteps, edits))
     checks = getattr(gen, "checks", None)
     if past_tight and checks is not None:  # the in-process verdict must see what we saw
-        verdict = checks().verdict(gen.footprints())
-        assert not verdict.success, past_tight
+        verdict = checks().verdict(gen.footprints(), gen.failure())
+        # Twice the tolerance: margin for where a standing phase starts in each count.
+        clear = {k: v for k, v in past_tight.items() if v >= 2 * TIGHT[k]}
+        assert not (clear and verdict.success), clear
 
 
 def scenario_text(footsteps, events):

@@ -1,10 +1,11 @@
 """The ``legmotion`` command.
 
 ``legmotion run SCENARIO --out DIR`` runs a scenario file and writes DIR (trajectory.csv,
-footprints.json, report.json, figures/). Exit status: 0 the walk completed; 1 it ran but could
-not complete (the files are written, with ``success: false`` and the reason in ``failure``);
-2 the input was refused: one line on stderr naming the key, nothing written; 3 an internal error:
-one line on stderr (the traceback with ``--debug``).
+footprints.json, report.json, figures/). Exit status (shared/spec/output-format.md): 0 success
+(the walk completed and every check held); 1 the input was accepted but the run is not a
+success (the files are written, with ``success: false`` and the reason in ``failure``); 2 the
+input was refused: one line on stderr naming the key, nothing written; 3 an internal error: one
+line on stderr (the traceback with ``--debug``).
 """
 from __future__ import annotations
 
@@ -30,8 +31,13 @@ reactive changes; see the project's scenario format) and write into DIR:
   report.json      success, failure reason, robot, QP size and metrics
   figures/*.png    foot trajectories, knee velocities, distances, waist height, cycle time, ZMPs
 
-exit status: 0 the walk completed; 1 it could not complete (files written, success false);
-2 the input was refused (one line on stderr naming the key, nothing written)."""
+The run is a success when the walk completed and every check held (joint limits, legs at
+least d_s apart, standing soles still, landings on their footprints, soles above the ground,
+multi-body ZMP near the reference and inside the support polygon); report.json lists each
+check with its measured value and limit.
+
+exit status: 0 success; 1 not a success (files written, success false, the reason in failure);
+2 the input was refused (one line on stderr naming the key, nothing written); 3 internal error."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
                          formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
     run.add_argument("--out", "-o", metavar="DIR", required=True,
-                     help="output directory (created if missing; files of the same names are replaced)")
+                     help="output folder (created; an earlier run in it is replaced as a whole)")
     run.add_argument("--no-figures", action="store_true", help="do not draw the figures")
     run.add_argument("--quiet", "-q", action="store_true",
                      help="no progress bar and no summary on stderr")
@@ -87,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
     from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
     add_sweep_parser(sub)
-    for p in (run, sim):
+    for name, p in sub.choices.items():
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="on an internal error, print the traceback (exit status 3)")
     return parser
@@ -100,7 +106,11 @@ def _summary(result) -> str:
         return "n/a" if v is None else f"{v * scale:.{digits}g}{unit}"
 
     ct = m.get("cycle_time_us") or {}
-    head = "walk completed" if result.success else f"walk failed: {result.failure}"
+    head = ("success: the walk completed and every check held" if result.success
+            else f"not a success: {result.failure}")
+    failed = [n for n, c in (result.report.get("checks") or {}).items() if not c.get("passed")]
+    if failed:
+        head += f"\n  failed checks: {', '.join(failed)}"
     return (f"{head}\n"
             f"  steps {result.report.get('steps_completed')}/{result.report.get('steps')}, "
             f"min distance {fmt(m.get('min_distance'), ' m')}, "
@@ -112,29 +122,14 @@ def _summary(result) -> str:
             f"  written to {result.out_dir}")
 
 
-def _out_dir_problem(path: str) -> Optional[str]:
-    """Why DIR cannot receive the run, or None (checked before anything runs)."""
-    path = os.path.abspath(path)
-    if os.path.exists(path):
-        if not os.path.isdir(path):
-            return "exists and is not a directory"
-        if not os.access(path, os.W_OK | os.X_OK):
-            return "is not writable"
-        return None
-    parent = os.path.dirname(path)
-    while parent and not os.path.exists(parent):
-        parent = os.path.dirname(parent)
-    if parent and (not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK)):
-        return f"cannot be created in {parent}"
-    return None
-
-
 def _run(args) -> int:
+    from legmotion.run_folder import RunFolderError, check_out_dir
     from legmotion.scenario import ScenarioError, load_scenario
 
-    problem = _out_dir_problem(args.out)
-    if problem:
-        sys.stderr.write(f"--out: {args.out} {problem}\n")
+    try:
+        check_out_dir(args.out)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
         return EXIT_REFUSED
     try:
         scenario = load_scenario(args.scenario)
@@ -144,11 +139,15 @@ def _run(args) -> int:
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")
         return EXIT_REFUSED
-    result = execute_run(prep, args.out, progress=not args.quiet, figures=not args.no_figures)
+    try:
+        result = execute_run(prep, args.out, progress=not args.quiet, figures=not args.no_figures)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
+        return EXIT_REFUSED
     if not args.quiet:
         sys.stderr.write(_summary(result) + "\n")
     elif not result.success:
-        sys.stderr.write(f"walk failed: {result.failure}\n")
+        sys.stderr.write(f"not a success: {result.failure}\n")
     return result.exit_code
 
 
@@ -158,9 +157,12 @@ def _closed_loop(args) -> int:
     if not args.out:
         sys.stderr.write("--out: required with --closed-loop\n")
         return EXIT_REFUSED
-    problem = _out_dir_problem(args.out)
-    if problem:
-        sys.stderr.write(f"--out: {args.out} {problem}\n")
+    from legmotion.run_folder import RunFolderError, check_out_dir
+
+    try:
+        check_out_dir(args.out)
+    except RunFolderError as e:
+        sys.stderr.write(f"--out: {e}\n")
         return EXIT_REFUSED
     from legmotion.closed_loop import ClosedLoopSettings, bump_under_step, run_closed_loop
     from legmotion.simulate import SimulationSettings
@@ -195,7 +197,8 @@ def _closed_loop(args) -> int:
             f"{sm['final_waist_drift']:.4f} m, ZMP - zmp_ref rms {sm['zmp_ref_error']['rms']:.4f} m, "
             f"max slip {sm['max_slip']:.4f} m\n  estimator tilt error p99 "
             f"{cl['estimator_tilt_error_deg']['p99']:.3f} deg, real-time factor "
-            f"{cl['real_time_factor']:.1f}\n  written to {result.out_dir}\n")
+            f"{cl['real_time_factor']:.1f} (CPU time: {cl['real_time_factor_cpu']:.1f})\n"
+            f"  written to {result.out_dir}\n")
     elif not result.success:
         sys.stderr.write(f"closed loop failed: {result.failure}\n")
     return result.exit_code
@@ -219,7 +222,7 @@ def _simulate(args) -> int:
         return EXIT_REFUSED
     sys.stdout.write(result.summary() + "\n")
     if args.json:
-        from legmotion.run import write_file_atomic
+        from legmotion.run_folder import write_file_atomic
 
         doc = {"stayed_up": bool(result.stayed_up), "fall_time": result.fall_time,
                "fall_reason": result.fall_reason, "metrics": result.metrics,
@@ -230,6 +233,7 @@ def _simulate(args) -> int:
 
 def _sweep(args) -> int:
     from legmotion.sweep.command import main as sweep_main
+
     return sweep_main(args)
 
 
@@ -251,9 +255,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     command = _COMMANDS.get(args.command)
     if command is None:
         parser.error(f"unknown command {args.command}")
+    from legmotion.extras import MissingExtra
 
     try:
         return command(args)
+    except MissingExtra as e:  # an optional part is not installed: say which extra brings it
+        sys.stderr.write(f"{_one_line(e)}\n")
+        return EXIT_REFUSED
     except KeyboardInterrupt:
         sys.stderr.write("interrupted (nothing was written)\n")
         return 130

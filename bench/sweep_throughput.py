@@ -76,7 +76,7 @@ def ray_engine(spec_path: Path, out: Path):
                        env=dict(os.environ, RAY_USAGE_STATS_ENABLED="0"))
     shutil.rmtree(temp, ignore_errors=True)
     if r.returncode != 0:
-        raise SystemExit(r.stderr[-2000:])
+        return {"error": r.stderr[-1500:]}
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -94,9 +94,13 @@ def main():
     folder = Path(tempfile.mkdtemp(prefix="lm-sweep-bench-"))
     try:
         spec = sample_spec(a.points, folder)
-        res = {"load_average_before": os.getloadavg(), "in_process_one_core": in_process(spec, a.points),
-               "local_1_worker": engine(spec, folder / "local1", ["-j", "1"]),
-               "local_2_workers": engine(spec, folder / "local2", ["-j", "2"])}
+        res = {"load_average_before": os.getloadavg()}
+        res["in_process_one_core"] = in_process(spec, a.points)
+        print(json.dumps(res), file=sys.stderr)
+        res["local_1_worker"] = engine(spec, folder / "local1", ["-j", "1"])
+        print(json.dumps(res), file=sys.stderr)
+        res["local_2_workers"] = engine(spec, folder / "local2", ["-j", "2"])
+        print(json.dumps(res), file=sys.stderr)
         if a.ray:
             res["ray_2_workers"] = ray_engine(spec, folder / "ray")
         res["speedup_local_2_over_1"] = (res["local_2_workers"]["points_per_s"]

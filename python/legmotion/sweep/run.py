@@ -52,6 +52,13 @@ def _clean(value):
     return value
 
 
+def _cpu_seconds() -> float:
+    import resource
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Optional[int] = None,
               ray_address: str = "auto", runner: str = engines.DEFAULT_RUNNER,
               figures: bool = True, log: Callable[[str], None] = lambda s: None,
@@ -98,6 +105,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
             progress(len(done) + count[0], n)
 
     wall = time.perf_counter()
+    cpu0 = _cpu_seconds()
     try:
         if not todo:
             stats: Dict[str, Any] = {}
@@ -110,6 +118,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     finally:
         writer.flush()
     elapsed = time.perf_counter() - wall
+    cpu = _cpu_seconds() - cpu0
 
     tbl = table.write_table(out_dir, params)
     outcomes = Counter(tbl.column("outcome").to_pylist())
@@ -118,6 +127,10 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
                run={"points_run": count[0], "wall_time_s": elapsed,
                     "points_per_s": count[0] / elapsed if elapsed > 0 and count[0] else None,
                     "mean_point_wall_time_s": (sum(walls) / len(walls)) if walls else None,
+                    # CPU of this process and its (finished) local workers: the cost of a point
+                    # on a shared machine, where wall time measures the other sessions too
+                    "cpu_time_s": cpu, "cpu_per_point_s": cpu / count[0] if count[0] else None,
+                    "load_average": list(os.getloadavg()),
                     **stats},
                host={"machine": platform.node(), "cpus": os.cpu_count(),
                      "python": platform.python_version()})

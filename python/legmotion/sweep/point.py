@@ -200,8 +200,9 @@ class PointRunner:
         budget = self.spec.run.cycle_budget
         max_cycles = int(math.ceil(sc.end_time / dt)) + 10
         swing_sides = [f.side for f in sc.footsteps]
-        # Per row: t, waist pose, joint angles, support (from the phase, as legmotion.run),
-        # sole poses, QP status, distance. Row 0 is the initial state.
+        in_process = has_checks(gen)
+        # Per row (row 0 is the initial state): distance and QP status; without the in-process
+        # checks also what the Python ZMP replay needs (t, waist, q, support, sole poses).
         T: List[float] = []
         W: List[np.ndarray] = []
         Q: List[np.ndarray] = []
@@ -213,6 +214,10 @@ class PointRunner:
 
         def record(out) -> None:
             T.append(float(out.t))
+            dist.append(float(out.min_distance))
+            status.append(str(out.qp_status))
+            if in_process:
+                return
             W.append(out.waist)
             Q.append(np.array(out.q))
             phase = _PHASE_NAMES.get(_name(out.phase.kind), _name(out.phase.kind))
@@ -225,8 +230,6 @@ class PointRunner:
                 SUP.append("double")
             LS.append(out.left_sole)
             RS.append(out.right_sole)
-            dist.append(float(out.min_distance))
-            status.append(str(out.qp_status))
 
         record(gen.output())
         pending = list(sc.events)
@@ -260,18 +263,9 @@ class PointRunner:
         except Exception as e:  # the generator raised inside a cycle: a failed walk (as run)
             failure = f"generator error after t = {T[-1]:.3f} s: " \
                       f"{' '.join(str(e).split()) or type(e).__name__}"
-        if failure is None and gen.failure():
-            failure = " ".join(str(gen.failure()).split())
-        if failure is None and not gen.finished():
-            failure = "the walk stopped before the end of its timeline"
-        if failure is None:
-            done = int(gen.steps_completed())
-            if done != len(sc.footsteps):
-                failure = f"only {done} of {len(sc.footsteps)} footsteps were completed"
 
         row = _nan_row()
-        verdict = walk_verdict(failure)
-        row.update(verdict)
+        row.update(walk_verdict(gen, failure))
         if outcome is not None:
             row["outcome"] = outcome
             row["failed_check"] = outcome
@@ -283,8 +277,9 @@ class PointRunner:
         d = d[np.isfinite(d)]
         row["min_distance"] = float(d.min()) if d.size else math.nan
         self._landing(row, gen, sc, start)
-        row["zmp_margin"] = self._zmp_margin(robot, np.array(T), np.array(W), np.array(Q), SUP,
-                                             np.array(LS), np.array(RS))
+        if not in_process:
+            row["zmp_margin"] = self._zmp_margin(robot, np.array(T), np.array(W), np.array(Q), SUP,
+                                                 np.array(LS), np.array(RS))
         return row
 
     def _landing(self, row: Dict[str, Any], gen, sc, start) -> None:
@@ -352,15 +347,46 @@ class PointRunner:
         return -worst
 
 
-def walk_verdict(failure: Optional[str]) -> Dict[str, Any]:
-    """The verdict adapter: outcome, success, failed check and message of a finished walk.
+def has_checks(gen) -> bool:
+    """Whether the generator has the in-process checks (PatternGenerator.checks())."""
+    if not hasattr(gen, "checks"):
+        return False
+    has = getattr(gen, "has_checks", None)
+    return bool(has()) if callable(has) else True
 
-    Today this is the present verdict of ``legmotion run`` (the walk completed); it is the one
-    place to switch to the in-process checks (``PatternGenerator.checks()``) when they exist.
+
+def walk_verdict(gen, failure: Optional[str]) -> Dict[str, Any]:
+    """The verdict adapter: outcome, success, failed check, message (and the ZMP margin when the
+    checks give it) of a finished walk, as ``legmotion run`` decides them.
+
+    With the in-process checks (``PatternGenerator.checks()``: every check of
+    shared/tools/check_run.py) the verdict is theirs; without them (an older core) it is the
+    walk's completion, with the ZMP margin replayed in Python by the caller.
     """
-    if failure is None:
-        return {"outcome": "success", "success": True, "failed_check": "", "failure": ""}
-    return {"outcome": "failed", "success": False, "failed_check": "completed", "failure": failure}
+    stop = failure or " ".join(str(gen.failure() or "").split())
+    if not stop and not gen.finished():
+        stop = "the walk stopped before the end of its timeline"
+    n = len(gen.footprints())
+    if not stop and gen.steps_completed() != n:
+        stop = f"only {gen.steps_completed()} of {n} footsteps were completed"
+    if not has_checks(gen):
+        if not stop:
+            return {"outcome": "success", "success": True, "failed_check": "", "failure": ""}
+        return {"outcome": "failed", "success": False, "failed_check": "completed", "failure": stop}
+    v = gen.checks().verdict(gen.footprints(), stop)
+    out: Dict[str, Any] = {}
+    for c in v.checks:
+        if c.name == "zmp_outside_support_max":
+            out["zmp_margin"] = -float(c.value)
+    if bool(v.success):
+        out.update(outcome="success", success=True, failed_check="", failure="")
+        return out
+    failed = "" if v.completed else "completed"
+    if not failed:
+        failed = next((c.name for c in v.checks if not c.passed and c.enforced), "")
+    out.update(outcome="failed", success=False, failed_check=failed,
+               failure=" ".join(str(v.failure or stop or "a check failed").split()))
+    return out
 
 
 def _pose3(p) -> Tuple[float, float, float]:

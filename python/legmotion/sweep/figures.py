@@ -102,7 +102,9 @@ def _standing_polygon(spec):
     try:
         from legmotion.robot_config import load_robot_config
         from legmotion.sweep.spec import resolve_robot
+        from legmotion.sweep.spec import standing_sole
         _, info = load_robot_config(resolve_robot(str(spec.base.get("robot")), spec.base_dir))
-        return np.asarray(info["sole_polygon"], dtype=float)
+        side, _ = standing_sole(spec.base, spec.step)
+        return np.asarray((info.get("sole_polygons") or {}).get(side, info["sole_polygon"]), dtype=float)
     except Exception:  # noqa: BLE001 - the outline is decoration
         return None

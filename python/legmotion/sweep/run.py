@@ -52,6 +52,19 @@ def _clean(value):
     return value
 
 
+def code_identity() -> str:
+    """The build that computes the rows: the version and a hash of the compiled core (a resume
+    with another build is refused, its rows could differ)."""
+    import hashlib
+    import legmotion
+    from legmotion import _core
+    h = hashlib.sha256()
+    with open(_core.__file__, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return f"{getattr(legmotion, '__version__', '?')}+{h.hexdigest()[:16]}"
+
+
 def _cpu_seconds() -> float:
     import resource
     own = resource.getrusage(resource.RUSAGE_SELF)
@@ -77,6 +90,9 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
         if old.get("digest") != digest:
             raise SweepSpecError("--out", f"{out_dir} holds a sweep of another specification "
                                           f"({old.get('name')!r}); give another folder")
+        if old.get("code") not in (None, code_identity()):
+            raise SweepSpecError("--out", f"{out_dir} holds rows written by another build of "
+                                          "legmotion (its rows could differ); give another folder")
     params = spec.parameters
     cols = spec.columns()
     n = len(spec)
@@ -84,7 +100,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     todo = [i for i in range(n) if i not in done]
     doc: Dict[str, Any] = {"name": spec.name, "digest": digest, "status": "running",
                            "points": n, "source": spec.source, "parameters": params,
-                           "definition": spec.definition(), "engine": engine,
+                           "definition": spec.definition(), "engine": engine, "code": code_identity(),
                            "resumed_with_points_done": len(done)}
     _write_json(status_path, _clean(doc))
     log(f"sweep {spec.name!r}: {n} points, {len(done)} already written, {len(todo)} to run "

@@ -355,13 +355,21 @@ def has_checks(gen) -> bool:
     return bool(has()) if callable(has) else True
 
 
+def run_uses_checks() -> bool:
+    """Whether ``legmotion run`` decides with the in-process checks (its RunRecorder); until it
+    does, its verdict is the walk's completion and so is a sweep point's."""
+    import importlib.util
+    return importlib.util.find_spec("legmotion.recorder") is not None
+
+
 def walk_verdict(gen, failure: Optional[str]) -> Dict[str, Any]:
     """The verdict adapter: outcome, success, failed check, message (and the ZMP margin when the
     checks give it) of a finished walk, as ``legmotion run`` decides them.
 
     With the in-process checks (``PatternGenerator.checks()``: every check of
-    shared/tools/check_run.py) the verdict is theirs; without them (an older core) it is the
-    walk's completion, with the ZMP margin replayed in Python by the caller.
+    shared/tools/check_run.py) the ZMP margin is theirs, and so is the verdict once
+    ``legmotion run`` uses them; otherwise the verdict is the walk's completion (and without the
+    checks the caller replays the ZMP margin in Python).
     """
     stop = failure or " ".join(str(gen.failure() or "").split())
     if not stop and not gen.finished():
@@ -369,15 +377,19 @@ def walk_verdict(gen, failure: Optional[str]) -> Dict[str, Any]:
     n = len(gen.footprints())
     if not stop and gen.steps_completed() != n:
         stop = f"only {gen.steps_completed()} of {n} footsteps were completed"
-    if not has_checks(gen):
-        if not stop:
-            return {"outcome": "success", "success": True, "failed_check": "", "failure": ""}
-        return {"outcome": "failed", "success": False, "failed_check": "completed", "failure": stop}
-    v = gen.checks().verdict(gen.footprints(), stop)
     out: Dict[str, Any] = {}
-    for c in v.checks:
-        if c.name == "zmp_outside_support_max":
-            out["zmp_margin"] = -float(c.value)
+    v = None
+    if has_checks(gen):
+        v = gen.checks().verdict(gen.footprints(), stop)
+        for c in v.checks:
+            if c.name == "zmp_outside_support_max":
+                out["zmp_margin"] = -float(c.value)
+    if v is None or not run_uses_checks():
+        if not stop:
+            out.update(outcome="success", success=True, failed_check="", failure="")
+        else:
+            out.update(outcome="failed", success=False, failed_check="completed", failure=stop)
+        return out
     if bool(v.success):
         out.update(outcome="success", success=True, failed_check="", failure="")
         return out

@@ -44,9 +44,12 @@ def in_process(spec_path: Path, points: int):
     r.run(0)
     setup = time.perf_counter() - t0
     t0 = time.perf_counter()
+    c0 = time.process_time()
     walls = [r.run(i)["wall_time_s"] for i in range(points)]
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     return {"points": points, "wall_s": wall, "points_per_s": points / wall,
+            "cpu_per_point_s": cpu / points, "points_per_cpu_s": points / cpu,
             "mean_point_s": sum(walls) / points, "runner_setup_s": setup}
 
 
@@ -61,7 +64,8 @@ def engine(spec_path: Path, out: Path, args):
     n, w = run["points_run"], run["workers"]
     return {"points": n, "workers": w, "command_wall_s": total, "engine_wall_s": run["wall_time_s"],
             "points_per_s": n / run["wall_time_s"], "mean_point_s": run["mean_point_wall_time_s"],
-            "overhead_per_point_s": (run["wall_time_s"] * w - n * run["mean_point_wall_time_s"]) / n}
+            "overhead_per_point_s": (run["wall_time_s"] * w - n * run["mean_point_wall_time_s"]) / n,
+            "cpu_per_point_s": run.get("cpu_per_point_s"), "load_average": run.get("load_average")}
 
 
 def ray_engine(spec_path: Path, out: Path):

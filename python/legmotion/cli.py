@@ -91,6 +91,16 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    robot = sub.add_parser("robot", help="fit a robot config to a URDF (fit), or check a config (check)",
+                           description="Robot configs: 'robot fit URDF --out CONFIG' proposes one from a URDF "
+                                       "and its meshes, 'robot check CONFIG' validates, draws and walks one "
+                                       "(docs/robots.md).")
+    robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND", parser_class=_Parser)
+    from legmotion.robot_check import add_check_parser
+    from legmotion.robot_fit import add_fit_parser
+
+    add_fit_parser(robot_sub)
+    add_check_parser(robot_sub)
     from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
     add_sweep_parser(sub)
     for name, p in sub.choices.items():
@@ -237,7 +247,17 @@ def _sweep(args) -> int:
     return sweep_main(args)
 
 
-_COMMANDS = {"run": _run, "simulate": _simulate, "sweep": _sweep}
+def _robot(args) -> int:
+    from legmotion.robot_check import run_check
+    from legmotion.robot_fit import run_fit
+
+    if args.robot_command is None:
+        sys.stderr.write("legmotion robot: needs a command: fit or check (see --help)\n")
+        return EXIT_REFUSED
+    return run_fit(args) if args.robot_command == "fit" else run_check(args)
+
+
+_COMMANDS = {"run": _run, "simulate": _simulate, "sweep": _sweep, "robot": _robot}
 
 
 def _one_line(text: str, limit: int = 300) -> str:

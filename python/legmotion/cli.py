@@ -58,6 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true", help="do not draw the figures")
     run.add_argument("--quiet", "-q", action="store_true",
                      help="no progress bar and no summary on stderr")
+    run.add_argument("--view", action="store_true",
+                     help="also write DIR/view.html, the 3-D replay (as 'legmotion view DIR')")
     sim = sub.add_parser("simulate", help="replay a run directory open loop in MuJoCo",
                          description="Plays a run's joint trajectory on a free-floating MuJoCo model "
                                      "of its robot (stiff position servos, no balance control) and "
@@ -68,6 +70,16 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
     sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
+    sim.add_argument("--view", action="store_true",
+                     help="also write RUN_DIR/view.html with the simulated robot as a ghost")
+    view = sub.add_parser("view", help="write RUN_DIR/view.html, a 3-D replay of a run",
+                          description="Writes RUN_DIR/view.html: one self-contained page (no server, "
+                                      "no network) that replays the run in 3-D with its time series "
+                                      "(docs/view.md). Needs the 'view' extra. Exit 0: written; "
+                                      "2: refused.")
+    view.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by 'legmotion run'")
+    view.add_argument("--out", "-o", metavar="FILE", default=None,
+                      help="write the page here instead of RUN_DIR/view.html")
     return parser
 
 
@@ -127,6 +139,10 @@ def _run(args) -> int:
         sys.stderr.write(_summary(result) + "\n")
     elif not result.success:
         sys.stderr.write(f"walk failed: {result.failure}\n")
+    if getattr(args, "view", False):
+        code = _write_view(args.out, quiet=args.quiet)
+        if code:
+            return code
     return result.exit_code
 
 
@@ -144,6 +160,12 @@ def _simulate(args) -> int:
         sys.stderr.write(f"{' '.join(str(e).split())}\n")
         return EXIT_REFUSED
     sys.stdout.write(result.summary() + "\n")
+    if getattr(args, "view", False):
+        from legmotion.view import ghost_from_simulation
+
+        code = _write_view(args.run_dir, ghost=ghost_from_simulation(result))
+        if code:
+            return code
     if args.json:
         from legmotion.run import write_file_atomic
 
@@ -152,6 +174,26 @@ def _simulate(args) -> int:
                "settings": {"kp": args.kp, "kd": args.kd, "duration": args.duration}}
         write_file_atomic(args.json, json.dumps(doc, indent=2, default=float))
     return 0 if result.stayed_up else 1
+
+
+def _write_view(run_dir: str, ghost=None, out: Optional[str] = None, quiet: bool = False) -> int:
+    """Writes the 3-D replay of a run; 0, or the exit status of a refusal (one line)."""
+    if not (os.path.isfile(os.path.join(run_dir, "report.json"))
+            and os.path.isfile(os.path.join(run_dir, "trajectory.csv"))):
+        sys.stderr.write(f"RUN_DIR: {run_dir} holds no run (report.json, trajectory.csv)\n")
+        return EXIT_REFUSED
+    try:
+        from legmotion.view import write_view
+
+        view = write_view(run_dir, ghost=ghost, out=out)
+    except ImportError as e:  # the 'view' extra is missing
+        sys.stderr.write(f"{' '.join(str(e).split())}\n")
+        return EXIT_REFUSED
+    if not quiet:
+        sys.stderr.write(f"replay written to {view.path} ({view.bytes / 1e6:.1f} MB, "
+                         f"{view.frames} frames at {view.frame_rate:g} Hz"
+                         f"{', with the simulated robot' if view.ghost else ''})\n")
+    return 0
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -165,6 +207,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _run(args)
     if args.command == "simulate":
         return _simulate(args)
+    if args.command == "view":
+        return _write_view(args.run_dir, out=args.out)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

@@ -80,6 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by 'legmotion run'")
     view.add_argument("--out", "-o", metavar="FILE", default=None,
                       help="write the page here instead of RUN_DIR/view.html")
+    from legmotion.sweep.command import add_parser as add_sweep_parser  # issue 21
+    add_sweep_parser(sub)
     return parser
 
 
@@ -209,6 +211,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _simulate(args)
     if args.command == "view":
         return _write_view(args.run_dir, out=args.out)
+    if args.command == "sweep":
+        from legmotion.sweep.command import main as sweep_main
+        return sweep_main(args)
     parser.error(f"unknown command {args.command}")
     return EXIT_REFUSED
 

@@ -191,6 +191,9 @@ def _write_view(run_dir: str, ghost=None, out: Optional[str] = None, quiet: bool
     except ImportError as e:  # the 'view' extra is missing
         sys.stderr.write(f"{' '.join(str(e).split())}\n")
         return EXIT_REFUSED
+    except (ValueError, KeyError, OSError) as e:  # a run folder that cannot be replayed
+        sys.stderr.write(f"RUN_DIR: {run_dir}: {' '.join(str(e).split())}\n")
+        return EXIT_REFUSED
     if not quiet:
         sys.stderr.write(f"replay written to {view.path} ({view.bytes / 1e6:.1f} MB, "
                          f"{view.frames} frames at {view.frame_rate:g} Hz"

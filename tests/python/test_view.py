@@ -251,3 +251,35 @@ def test_page_script_ships_with_the_package():
     assets = resources.files("legmotion") / "view_assets"
     for name in ("view.html", "view.js", "view.css"):
         assert (assets / name).is_file(), name
+
+
+TWO_STEPS = """\
+name: two steps
+robot: hrp2like
+initial_double_support: 0.3
+final_double_support: 0.3
+timing: {single_support: 0.6, double_support: 0.1}
+footsteps:
+  - {side: right, x: 0.15, y: -0.095}
+  - {side: left, x: 0.15, y: 0.095}
+"""
+
+
+def test_run_and_simulate_with_view_flag(tmp_path):
+    from legmotion import cli
+
+    scenario = tmp_path / "two_steps.yaml"
+    scenario.write_text(TWO_STEPS)
+    out = tmp_path / "run"
+    assert cli.main(["run", str(scenario), "--out", str(out), "--no-figures", "-q", "--view"]) == 0
+    with open(out / VIEW_FILE, encoding="utf-8") as f:
+        assert embedded_data(f.read())["ghost"] is None
+    pytest.importorskip("mujoco")
+    assert cli.main(["simulate", str(out), "--duration", "0.5", "--view"]) == 0
+    with open(out / VIEW_FILE, encoding="utf-8") as f:
+        data = embedded_data(f.read())
+    ghost = data["ghost"]
+    assert "open loop" in ghost["label"]
+    zx = np.array(ghost["zmp_x"], dtype=float)
+    t = np.array(data["t"])
+    assert np.isfinite(zx[t < 0.45]).all() and np.isnan(zx[t > 0.55]).all()

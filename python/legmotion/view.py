@@ -206,8 +206,13 @@ class _VisualRobot:
 
         self.pin = pin
         urdf = robot["urdf"]
+        try:  # package:// and relative mesh paths made absolute (robot configs, issue 12)
+            from legmotion.robot_config import urdf_with_resolved_meshes
+        except ImportError:
+            urdf_with_resolved_meshes = None
         full = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
-        geom = pin.buildGeomFromUrdf(full, urdf, pin.GeometryType.VISUAL,
+        geom_urdf = urdf_with_resolved_meshes(urdf) if urdf_with_resolved_meshes else urdf
+        geom = pin.buildGeomFromUrdf(full, geom_urdf, pin.GeometryType.VISUAL,
                                      package_dirs=_package_dirs(urdf))
         names = list(robot["joint_names"])
         missing = [j for j in names if not full.existJointName(j)]

@@ -31,6 +31,9 @@ _CHANGE_NAMES = {"Applied": "applied", "Frozen": "frozen", "AlreadyLanded": "alr
 # Generator settings fields -> scenario keys, to name the key when the generator refuses one.
 _SETTING_KEYS = {"control_period": "control_period", "minkowski_planner": "generator.swing_planner",
                  "start": "start"}
+# Derived from control_period (no scenario key of their own): name the key the file holds.
+_SETTING_KEYS.update(joint_damping="control_period", task_gain="control_period",
+                     preview_horizon="control_period")
 
 
 def _enum_name(value: Any) -> str:

@@ -51,6 +51,19 @@ if(LEGMOTION_BUILD_PYTHON)
   # The cmeel libraries live beside the package in site-packages (shared/BUILDING.md).
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
   install(TARGETS _core LIBRARY DESTINATION legmotion)
+  # Type stubs of the extension (nanobind's stubgen, run on the built module), shipped in the
+  # wheel beside it; python/legmotion/py.typed marks the package as typed.
+  # cmake/stub_keywords.py then types the keyword constructors (one keyword per settable field).
+  nanobind_add_stub(_core_stub MODULE _core OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi"
+                    PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core)
+  set(LEGMOTION_STUB "${CMAKE_CURRENT_BINARY_DIR}/stubs/_core.pyi")
+  add_custom_command(OUTPUT "${LEGMOTION_STUB}"
+    COMMAND "${CMAKE_COMMAND}" -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/stubs"
+    COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/cmake/stub_keywords.py"
+            "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" "${LEGMOTION_STUB}"
+    DEPENDS _core_stub "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" "${PROJECT_SOURCE_DIR}/cmake/stub_keywords.py")
+  add_custom_target(_core_stub_keywords ALL DEPENDS "${LEGMOTION_STUB}")
+  install(FILES "${LEGMOTION_STUB}" DESTINATION legmotion)
 endif()
 
 # ---- tests: every tests/cpp/<area>/test_<stem>.cpp is one executable

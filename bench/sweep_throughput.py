@@ -44,9 +44,12 @@ def in_process(spec_path: Path, points: int):
     r.run(0)
     setup = time.perf_counter() - t0
     t0 = time.perf_counter()
+    c0 = time.process_time()
     walls = [r.run(i)["wall_time_s"] for i in range(points)]
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     return {"points": points, "wall_s": wall, "points_per_s": points / wall,
+            "cpu_per_point_s": cpu / points, "points_per_cpu_s": points / cpu,
             "mean_point_s": sum(walls) / points, "runner_setup_s": setup}
 
 
@@ -61,7 +64,8 @@ def engine(spec_path: Path, out: Path, args):
     n, w = run["points_run"], run["workers"]
     return {"points": n, "workers": w, "command_wall_s": total, "engine_wall_s": run["wall_time_s"],
             "points_per_s": n / run["wall_time_s"], "mean_point_s": run["mean_point_wall_time_s"],
-            "overhead_per_point_s": (run["wall_time_s"] * w - n * run["mean_point_wall_time_s"]) / n}
+            "overhead_per_point_s": (run["wall_time_s"] * w - n * run["mean_point_wall_time_s"]) / n,
+            "cpu_per_point_s": run.get("cpu_per_point_s"), "load_average": run.get("load_average")}
 
 
 def ray_engine(spec_path: Path, out: Path):
@@ -76,7 +80,7 @@ def ray_engine(spec_path: Path, out: Path):
                        env=dict(os.environ, RAY_USAGE_STATS_ENABLED="0"))
     shutil.rmtree(temp, ignore_errors=True)
     if r.returncode != 0:
-        raise SystemExit(r.stderr[-2000:])
+        return {"error": r.stderr[-1500:]}
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -94,9 +98,13 @@ def main():
     folder = Path(tempfile.mkdtemp(prefix="lm-sweep-bench-"))
     try:
         spec = sample_spec(a.points, folder)
-        res = {"load_average_before": os.getloadavg(), "in_process_one_core": in_process(spec, a.points),
-               "local_1_worker": engine(spec, folder / "local1", ["-j", "1"]),
-               "local_2_workers": engine(spec, folder / "local2", ["-j", "2"])}
+        res = {"load_average_before": os.getloadavg()}
+        res["in_process_one_core"] = in_process(spec, a.points)
+        print(json.dumps(res), file=sys.stderr)
+        res["local_1_worker"] = engine(spec, folder / "local1", ["-j", "1"])
+        print(json.dumps(res), file=sys.stderr)
+        res["local_2_workers"] = engine(spec, folder / "local2", ["-j", "2"])
+        print(json.dumps(res), file=sys.stderr)
         if a.ray:
             res["ray_2_workers"] = ray_engine(spec, folder / "ray")
         res["speedup_local_2_over_1"] = (res["local_2_workers"]["points_per_s"]

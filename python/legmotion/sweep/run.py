@@ -52,6 +52,26 @@ def _clean(value):
     return value
 
 
+def code_identity() -> str:
+    """The build that computes the rows: the version and a hash of the compiled core (a resume
+    with another build is refused, its rows could differ)."""
+    import hashlib
+    import legmotion
+    from legmotion import _core
+    h = hashlib.sha256()
+    with open(_core.__file__, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return f"{getattr(legmotion, '__version__', '?')}+{h.hexdigest()[:16]}"
+
+
+def _cpu_seconds() -> float:
+    import resource
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Optional[int] = None,
               ray_address: str = "auto", runner: str = engines.DEFAULT_RUNNER,
               figures: bool = True, log: Callable[[str], None] = lambda s: None,
@@ -70,6 +90,9 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
         if old.get("digest") != digest:
             raise SweepSpecError("--out", f"{out_dir} holds a sweep of another specification "
                                           f"({old.get('name')!r}); give another folder")
+        if old.get("code") not in (None, code_identity()):
+            raise SweepSpecError("--out", f"{out_dir} holds rows written by another build of "
+                                          "legmotion (its rows could differ); give another folder")
     params = spec.parameters
     cols = spec.columns()
     n = len(spec)
@@ -77,7 +100,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     todo = [i for i in range(n) if i not in done]
     doc: Dict[str, Any] = {"name": spec.name, "digest": digest, "status": "running",
                            "points": n, "source": spec.source, "parameters": params,
-                           "definition": spec.definition(), "engine": engine,
+                           "definition": spec.definition(), "engine": engine, "code": code_identity(),
                            "resumed_with_points_done": len(done)}
     _write_json(status_path, _clean(doc))
     log(f"sweep {spec.name!r}: {n} points, {len(done)} already written, {len(todo)} to run "
@@ -98,6 +121,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
             progress(len(done) + count[0], n)
 
     wall = time.perf_counter()
+    cpu0 = _cpu_seconds()
     try:
         if not todo:
             stats: Dict[str, Any] = {}
@@ -110,6 +134,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     finally:
         writer.flush()
     elapsed = time.perf_counter() - wall
+    cpu = _cpu_seconds() - cpu0
 
     tbl = table.write_table(out_dir, params)
     outcomes = Counter(tbl.column("outcome").to_pylist())
@@ -118,6 +143,10 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
                run={"points_run": count[0], "wall_time_s": elapsed,
                     "points_per_s": count[0] / elapsed if elapsed > 0 and count[0] else None,
                     "mean_point_wall_time_s": (sum(walls) / len(walls)) if walls else None,
+                    # CPU of this process and its (finished) local workers: the cost of a point
+                    # on a shared machine, where wall time measures the other sessions too
+                    "cpu_time_s": cpu, "cpu_per_point_s": cpu / count[0] if count[0] else None,
+                    "load_average": list(os.getloadavg()),
                     **stats},
                host={"machine": platform.node(), "cpus": os.cpu_count(),
                      "python": platform.python_version()})

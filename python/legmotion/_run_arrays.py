@@ -6,22 +6,21 @@ Transitional: ``legmotion run`` and user loops record through :class:`legmotion.
 """
 from __future__ import annotations
 
-import json
 import math
 from collections import Counter
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Sequence
 
 import numpy as np
 
 from legmotion.multibody_zmp import quaternions_from_rotations
-from legmotion.recorder import POSE_SUFFIXES, STAGES
+from legmotion.recorder import (POSE_SUFFIXES, STAGES, _percentiles, _pose_dict,  # noqa: F401
+                                _same_pose)
 from legmotion.run_folder import FOOTPRINTS_FILE, REPORT_FILE, TRAJECTORY_FILE  # noqa: F401
+from legmotion.run_folder import dump_json as _dump_json  # noqa: F401
 
 _PHASE_NAMES = {"InitialDouble": "initial_double", "Single": "single", "Double": "double",
                 "FinalDouble": "final_double"}
 _ZMP_EDGE = 3
-_SAME_POSITION = 1e-9  # [m]
-_SAME_YAW_DEG = 1e-7
 
 
 def _enum_name(value: Any) -> str:
@@ -37,10 +36,6 @@ def _status_word(status: Any) -> str:
     if isinstance(status, str):
         return status
     return _enum_name(status).lower()
-
-
-def _pose_dict(p) -> Dict[str, float]:
-    return {"x": float(p.x), "y": float(p.y), "yaw_deg": math.degrees(float(p.yaw))}
 
 
 class _Recorder:
@@ -94,26 +89,6 @@ class _Recorder:
             else:
                 out[k] = np.array(v)
         return out
-
-
-
-
-def _json_safe(value):
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, np.generic):
-        return _json_safe(value.item())
-    if isinstance(value, np.ndarray):
-        return _json_safe(value.tolist())
-    return value
-
-
-def _dump_json(value) -> str:
-    return json.dumps(_json_safe(value), indent=2, allow_nan=False) + "\n"
 
 
 
@@ -178,12 +153,6 @@ def _format_csv(cols: Dict[str, np.ndarray], header: List[str]) -> str:
 
 
 
-def _same_pose(a: Dict[str, float], b: Dict[str, float]) -> bool:
-    dyaw = (a["yaw_deg"] - b["yaw_deg"] + 180.0) % 360.0 - 180.0
-    return (abs(a["x"] - b["x"]) <= _SAME_POSITION and abs(a["y"] - b["y"]) <= _SAME_POSITION
-            and abs(dyaw) <= _SAME_YAW_DEG)
-
-
 def _footprints(prep: PreparedRun, event_log) -> tuple:
     """footprints.json entries and warnings. A given pose equal (to rounding) to the footstep or
     one of its applied events is written with that request's exact values."""
@@ -218,15 +187,6 @@ def _footprints(prep: PreparedRun, event_log) -> tuple:
     return entries, warnings
 
 
-
-
-def _percentiles(x: np.ndarray) -> Dict[str, Optional[float]]:
-    x = np.asarray(x, dtype=float)
-    x = x[np.isfinite(x)]
-    if x.size == 0:
-        return {"median": None, "p99": None, "max": None, "mean": None}
-    return {"median": float(np.median(x)), "p99": float(np.percentile(x, 99)),
-            "max": float(np.max(x)), "mean": float(np.mean(x))}
 
 
 def _metrics(data, cols, vmax, pair_dist, zmp, footprints, joint_names) -> Dict[str, Any]:

@@ -35,7 +35,8 @@ import legmotion as lm
 from fuzzing import fuzz_settings
 from legmotion.robot_config import load_robot_config
 
-CHECKER = Path(os.environ.get("LEGMOTION_CHECK_RUN", "/work/shared/tools/check_run.py"))
+CHECKER = Path(os.environ.get("LEGMOTION_CHECK_RUN", Path(__file__).resolve().parents[2].parent
+                               / "shared" / "tools" / "check_run.py"))
 DT = 0.005
 D_S = 0.03
 WIDTH = 0.095  # half the nominal stance width [m]

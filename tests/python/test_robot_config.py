@@ -202,8 +202,7 @@ from legmotion.robot_config import (LEG_ROLES, mirror_polygon, polygon_intersect
                                     write_robot_urdf)
 
 HRP2_URDF = HRP2LIKE.parent / "hrp2like.urdf"
-CHECK_RUN = next((p for p in ((Path(__file__).resolve().parents[2] / ".." / "shared" / "tools" / "check_run.py").resolve(),
-                               Path("/work/shared/tools/check_run.py")) if p.is_file()), Path("/nonexistent"))
+CHECK_RUN = (Path(__file__).resolve().parents[2] / ".." / "shared" / "tools" / "check_run.py").resolve()
 # Romeo-like asymmetric left sole (outer edge 7.1 cm, inner 5.6 cm from the ankle).
 LEFT_SOLE = [[0.14, 0.071], [-0.077, 0.071], [-0.077, -0.056], [0.14, -0.056]]
 

@@ -265,17 +265,20 @@ footsteps:
 """
 
 
-def test_run_and_simulate_with_view_flag(tmp_path):
-    from legmotion import cli
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "legmotion.cli", *map(str, args)],
+                          capture_output=True, text=True, timeout=300).returncode
 
+
+def test_run_and_simulate_with_view_flag(tmp_path):
     scenario = tmp_path / "two_steps.yaml"
     scenario.write_text(TWO_STEPS)
     out = tmp_path / "run"
-    assert cli.main(["run", str(scenario), "--out", str(out), "--no-figures", "-q", "--view"]) == 0
+    assert cli("run", scenario, "--out", out, "--no-figures", "-q", "--view") == 0
     with open(out / VIEW_FILE, encoding="utf-8") as f:
         assert embedded_data(f.read())["ghost"] is None
     pytest.importorskip("mujoco")
-    assert cli.main(["simulate", str(out), "--duration", "0.5", "--view"]) == 0
+    assert cli("simulate", out, "--duration", "0.5", "--view") == 0
     with open(out / VIEW_FILE, encoding="utf-8") as f:
         data = embedded_data(f.read())
     ghost = data["ghost"]

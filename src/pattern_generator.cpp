@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "legmotion/cog/cog_generator.hpp"
 #include "legmotion/geometry/convex_polygon.hpp"
 #include "legmotion/landing/landing_modifier.hpp"
 #include "legmotion/model/robot_model.hpp"
+#include "legmotion/model/robot_models.hpp"
 #include "legmotion/swing/swing_trajectory.hpp"
 #include "legmotion/verdict/walk_checks.hpp"
 
@@ -96,7 +98,8 @@ const char* to_string(ChangeStatus s) {
 }
 
 struct PatternGenerator::Impl {
-  RobotModel model;
+  std::shared_ptr<const RobotModels> models;  // possibly shared with other generators
+  const RobotModel& model;                     // models->kinematics()
   LegQp qp;
   FootstepPlan plan;
   ConvexPolygon sole[2];  // each foot's outline in its sole frame (RobotConfig::sole_polygon_of)
@@ -120,11 +123,12 @@ struct PatternGenerator::Impl {
   bool failed = false;
   bool done = false;
 
-  Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
-      : model(robot),
+  Impl(std::shared_ptr<const RobotModels> m, const LegQpSettings& qs, const SwingSettings& ss)
+      : models(std::move(m)),
+        model(*models->kinematics()),
         qp(model, qs),
-        sole{ConvexPolygon::from_points(robot.sole_polygon_of(Side::Left)),
-             ConvexPolygon::from_points(robot.sole_polygon_of(Side::Right))},
+        sole{ConvexPolygon::from_points(models->config().sole_polygon_of(Side::Left)),
+             ConvexPolygon::from_points(models->config().sole_polygon_of(Side::Right))},
         swing(sole[0], sole[1], ss) {}
 
   double time() const { return static_cast<double>(cycle) * dt; }
@@ -160,13 +164,24 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
                                    const Pose2& start_left, const Pose2& start_right,
                                    double initial_double_support, double final_double_support,
                                    std::size_t max_footsteps)
+    : PatternGenerator(std::make_shared<const RobotModels>(robot, settings.checks), settings, start_left,
+                       start_right, initial_double_support, final_double_support, max_footsteps) {}
+
+PatternGenerator::PatternGenerator(std::shared_ptr<const RobotModels> models, const GeneratorSettings& settings,
+                                   const Pose2& start_left, const Pose2& start_right,
+                                   double initial_double_support, double final_double_support,
+                                   std::size_t max_footsteps)
     : settings_(settings) {
+  if (!models) throw InvalidArgument("models", "is null");
+  if (settings.checks && !models->whole_body())
+    throw InvalidArgument("models", "built without the whole-body model, which the checks need");
+  const RobotConfig& robot = models->config();
   settings_.validate();
   const LegQpSettings qs = settings_.qp_settings();
   qs.validate();
   const SwingSettings ss = settings_.swing_settings();
   ss.validate();
-  impl_.reset(new Impl(robot, qs, ss));
+  impl_.reset(new Impl(std::move(models), qs, ss));
   Impl& I = *impl_;
   I.dt = settings_.control_period;
   // Durations are rounded to whole control periods here, once for every stage (footstep_plan.hpp).
@@ -269,8 +284,8 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   out_.qp_status = QpStatus::Ok;
   out_.min_distance = min_pair_distance(I.model, I.kin);
   if (settings_.checks) {
-    I.checks.reset(new WalkChecks(robot, I.dt, settings_.safety_distance, settings_.check_limits, 1 << 15,
-                                  max_footsteps));
+    I.checks.reset(new WalkChecks(robot, I.models->whole_body(), I.dt, settings_.safety_distance,
+                                  settings_.check_limits, 1 << 15, max_footsteps));
     I.checks->add(out_, I.plan);
   }
 }
@@ -281,6 +296,7 @@ PatternGenerator& PatternGenerator::operator=(PatternGenerator&&) noexcept = def
 
 const FootstepPlan& PatternGenerator::plan() const { return impl_->plan; }
 const RobotModel& PatternGenerator::model() const { return impl_->model; }
+const std::shared_ptr<const RobotModels>& PatternGenerator::models() const { return impl_->models; }
 double PatternGenerator::time() const { return impl_->time(); }
 bool PatternGenerator::finished() const { return impl_->done || impl_->failed; }
 int PatternGenerator::steps_completed() const { return impl_->landed; }

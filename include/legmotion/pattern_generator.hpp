@@ -23,6 +23,7 @@
 namespace legmotion {
 
 class RobotModel;
+class RobotModels;
 class WalkChecks;
 
 struct GeneratorSettings {
@@ -138,6 +139,15 @@ class PatternGenerator {
                    const Pose2& start_left, const Pose2& start_right,
                    double initial_double_support = 1.0, double final_double_support = 1.0,
                    std::size_t max_footsteps = 4096);
+  /// The same, on models built beforehand (model/robot_models.hpp: once per worker of a sweep,
+  /// not a URDF parse per walk) and shared with other generators, which must then run in one
+  /// thread at a time. The walk is the same as from models->config() (docs/sweeps.md). Throws
+  /// InvalidArgument("models", ...) when null, or without the whole-body model while
+  /// settings.checks.
+  PatternGenerator(std::shared_ptr<const RobotModels> models, const GeneratorSettings& settings,
+                   const Pose2& start_left, const Pose2& start_right,
+                   double initial_double_support = 1.0, double final_double_support = 1.0,
+                   std::size_t max_footsteps = 4096);
   ~PatternGenerator();
   PatternGenerator(PatternGenerator&&) noexcept;
   PatternGenerator& operator=(PatternGenerator&&) noexcept;
@@ -163,6 +173,7 @@ class PatternGenerator {
   const std::vector<RealizedFootstep>& footprints() const { return footprints_; }
   const FootstepPlan& plan() const;
   const RobotModel& model() const;
+  const std::shared_ptr<const RobotModels>& models() const;
   const GeneratorSettings& settings() const { return settings_; }
   int qp_variables() const;
   int qp_equalities() const;

@@ -1,9 +1,11 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
 #include "legmotion/model/robot_model.hpp"
+#include "legmotion/model/robot_models.hpp"
 #include "legmotion/pattern_generator.hpp"
 #include "legmotion/verdict/walk_checks.hpp"
 #include "expose_common.hpp"
@@ -97,6 +99,18 @@ void expose_pattern_generator(nb::module_& m) {
            nb::arg("robot"), nb::arg("settings"), nb::arg("start_left"), nb::arg("start_right"),
            nb::arg("initial_double_support") = 1.0, nb::arg("final_double_support") = 1.0,
            nb::arg("max_footsteps") = 4096)
+      .def(
+          "__init__",
+          [](PatternGenerator* self, std::shared_ptr<RobotModels> models, const GeneratorSettings& settings,
+             const Pose2& start_left, const Pose2& start_right, double initial_double_support,
+             double final_double_support, std::size_t max_footsteps) {
+            new (self) PatternGenerator(std::move(models), settings, start_left, start_right, initial_double_support,
+                                        final_double_support, max_footsteps);
+          },
+          nb::arg("models"), nb::arg("settings"), nb::arg("start_left"), nb::arg("start_right"),
+          nb::arg("initial_double_support") = 1.0, nb::arg("final_double_support") = 1.0,
+          nb::arg("max_footsteps") = 4096,
+          "The same walk on prebuilt RobotModels (shared with other generators: no URDF parse here).")
       .def("add_footstep", &PatternGenerator::add_footstep, nb::arg("step"))
       .def("change_footstep", &PatternGenerator::change_footstep, nb::arg("index"), nb::arg("landing"))
       .def("step", &PatternGenerator::step, nb::rv_policy::reference_internal)

@@ -6,6 +6,7 @@ namespace nb = nanobind;
 void expose_common(nb::module_& m);
 void expose_footstep_plan(nb::module_& m);
 void expose_robot_model(nb::module_& m);
+void expose_robot_models(nb::module_& m);
 void expose_convex_polygon(nb::module_& m);
 void expose_swing_trajectory(nb::module_& m);
 void expose_landing_modifier(nb::module_& m);
@@ -26,6 +27,7 @@ NB_MODULE(_core, m) {
   expose_common(m);
   expose_footstep_plan(m);
   expose_robot_model(m);
+  expose_robot_models(m);
   expose_convex_polygon(m);
   expose_swing_trajectory(m);
   expose_landing_modifier(m);

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace legmotion {
 
@@ -249,7 +250,14 @@ const CheckResult& WalkVerdict::check(const std::string& name) const {
 
 WalkChecks::WalkChecks(const RobotConfig& robot, double control_period, double safety_distance,
                        const CheckLimits& limits, std::size_t max_rows, std::size_t max_landings)
-    : model_(robot), limits_(limits), dt_(control_period), safety_distance_(safety_distance) {
+    : WalkChecks(robot, std::make_shared<const WholeBodyModel>(robot), control_period, safety_distance, limits,
+                 max_rows, max_landings) {}
+
+WalkChecks::WalkChecks(const RobotConfig& robot, std::shared_ptr<const WholeBodyModel> model,
+                       double control_period, double safety_distance, const CheckLimits& limits,
+                       std::size_t max_rows, std::size_t max_landings)
+    : model_(std::move(model)), limits_(limits), dt_(control_period), safety_distance_(safety_distance) {
+  if (!model_) throw InvalidArgument("model", "is null");
   limits_.validate();
   if (!std::isfinite(control_period) || control_period <= 0.0)
     throw InvalidArgument("control_period", "must be a positive finite number");
@@ -262,8 +270,8 @@ WalkChecks::WalkChecks(const RobotConfig& robot, double control_period, double s
     outline_[s].n = static_cast<int>(poly.size());
     for (std::size_t i = 0; i < poly.size(); ++i) outline_[s].v[i] = poly[i];
   }
-  mass_ = model_.total_mass();
-  frames_.resize(model_.n_spheres());
+  mass_ = model_->total_mass();
+  frames_.resize(model_->n_spheres());
   pairs_.clear();
   for (const auto& p : robot.collision_pairs) {
     int a = -1, b = -1;
@@ -354,7 +362,7 @@ void WalkChecks::add(const CycleOutput& out, SupportLabel support) {
   s.zmp_ref = out.zmp_ref;
   s.com.setZero();
   s.ang.setZero();
-  model_.frames(out.waist, out.q, frames_);
+  model_->frames(out.waist, out.q, frames_);
   s.sole[0] = frames_.sole[0];
   s.sole[1] = frames_.sole[1];
 
@@ -378,9 +386,9 @@ void WalkChecks::add(const CycleOutput& out, SupportLabel support) {
   nonfinite_fields_ |= bad;
 
   // ---- joint position and velocity limits (finite differences of q)
-  const Vector12& lo = model_.lower_limits();
-  const Vector12& hi = model_.upper_limits();
-  const Vector12& vmax = model_.velocity_limits();
+  const Vector12& lo = model_->lower_limits();
+  const Vector12& hi = model_->upper_limits();
+  const Vector12& vmax = model_->velocity_limits();
   double viol = 0.0;
   for (int k = 0; k < kLegDofs; ++k) {
     keep_max(viol, lo[k] - out.q[k]);
@@ -467,8 +475,8 @@ void WalkChecks::add(const CycleOutput& out, SupportLabel support) {
     const RowState& a = ring(r - 2);
     const RowState& b = ring(r);
     RowState& m = ring(r - 1);
-    const Vector18 v = model_.velocity_between(a.waist, a.q, b.waist, b.q, 2 * dt_);
-    const CentroidalMomentum h = model_.centroidal_momentum(m.waist, m.q, v);
+    const Vector18 v = model_->velocity_between(a.waist, a.q, b.waist, b.q, 2 * dt_);
+    const CentroidalMomentum h = model_->centroidal_momentum(m.waist, m.q, v);
     m.com = h.com;
     m.ang = h.angular;
     const std::size_t last = r - 1;
@@ -489,7 +497,7 @@ void WalkChecks::add(const CycleOutput& out, SupportLabel support) {
     }
   } else {
     // No central velocity yet: the COM's ground projection (a motion at rest).
-    const Eigen::Vector3d com = model_.com(out.waist, out.q);
+    const Eigen::Vector3d com = model_->com(out.waist, out.q);
     for (std::size_t k = 0; k <= r; ++k) zmp_.row(static_cast<Eigen::Index>(k)) = com.head<2>().transpose();
   }
 }

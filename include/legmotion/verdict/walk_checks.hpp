@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,12 @@ class WalkChecks {
   WalkChecks(const RobotConfig& robot, double control_period, double safety_distance,
              const CheckLimits& limits = CheckLimits(), std::size_t max_rows = 1 << 15,
              std::size_t max_landings = 4096);
+  /// The same, on a whole-body model built beforehand from the same config and shared with other
+  /// checks (model/robot_models.hpp: one thread at a time); throws InvalidArgument("model", ...)
+  /// when null.
+  WalkChecks(const RobotConfig& robot, std::shared_ptr<const WholeBodyModel> model, double control_period,
+             double safety_distance, const CheckLimits& limits = CheckLimits(),
+             std::size_t max_rows = 1 << 15, std::size_t max_landings = 4096);
   ~WalkChecks();
   WalkChecks(WalkChecks&&) noexcept;
   WalkChecks& operator=(WalkChecks&&) noexcept;
@@ -126,7 +133,7 @@ class WalkChecks {
   const CheckLimits& limits() const { return limits_; }
   double safety_distance() const { return safety_distance_; }
   double control_period() const { return dt_; }
-  const WholeBodyModel& model() const { return model_; }
+  const WholeBodyModel& model() const { return *model_; }
 
  private:
   static constexpr int kRing = 8;  // rows kept for the finite differences (row k needs k-4 .. k+3)
@@ -162,7 +169,7 @@ class WalkChecks {
     double ra = 0.0, rb = 0.0;
   };
 
-  WholeBodyModel model_;
+  std::shared_ptr<const WholeBodyModel> model_;
   CheckLimits limits_;
   double dt_;
   double safety_distance_;

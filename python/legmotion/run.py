@@ -14,7 +14,7 @@ import math
 import sys
 import time as _time
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 import pinocchio as pin
@@ -24,8 +24,8 @@ from legmotion.recorder import RunRecorder, RunResult, side_name, trajectory_col
 from legmotion.run_folder import RunFolderError
 from legmotion.scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["RunResult", "PreparedRun", "prepare_run", "run_scenario", "execute_run", "drive",
-           "trajectory_columns"]
+__all__ = ["RunResult", "PreparedRun", "LoadedRobot", "load_robot", "prepare_run", "run_scenario",
+           "execute_run", "drive", "trajectory_columns", "CYCLE_BUDGET_FAILURE"]
 
 _CHANGE_NAMES = {"Applied": "applied", "Frozen": "frozen", "AlreadyLanded": "already_landed"}
 # Generator settings fields -> scenario keys, to name the key when the generator refuses one.
@@ -60,6 +60,51 @@ def default_generator_class():
 
 # ---------------------------------------------------------------------------------------------
 # Preparation: everything that can refuse the input
+
+
+@dataclass
+class LoadedRobot:
+    """A robot ready for walks: its config and description (:func:`load_robot_config`), the
+    multi-body model, and the compiled models every generator of it is built on
+    (``RobotModels``: the URDF parsed once, not per walk). ``legmotion run`` loads one per walk;
+    a sweep worker loads each robot once and reuses it for every point (the walk is the same
+    either way: tests/cpp/model/test_robot_models.cpp, tests/python/test_sweep.py)."""
+    config: Any
+    info: Dict[str, Any]
+    multibody: MultibodyModel
+    models: Any  # legmotion._core.RobotModels
+    _nominal: Optional[Dict[str, Tuple[float, float, float]]] = None
+
+    @property
+    def nominal(self) -> Dict[str, Tuple[float, float, float]]:
+        """The half-sitting stance (:func:`nominal_stance`), computed once."""
+        if self._nominal is None:
+            self._nominal = nominal_stance(self.config, self.info, self.multibody)
+        return self._nominal
+
+
+def load_robot(name: str, robot=None) -> LoadedRobot:
+    """Loads the robot ``name`` (or the ``(config, info)`` given as ``robot``) and builds its
+    models; raises ScenarioError('robot', ...) for anything refused."""
+    core = _core()
+    if robot is None:
+        try:
+            from legmotion.robot_config import load_robot_config
+            robot = load_robot_config(name)
+        except ScenarioError:
+            raise
+        except Exception as e:  # any problem with the robot config refuses the scenario
+            raise _refused("robot", e) from None
+    config, info = robot
+    try:
+        multibody = MultibodyModel.from_robot_info(info)
+    except Exception as e:
+        raise _refused("robot", e) from None
+    try:
+        models = core.RobotModels(config)
+    except Exception as e:
+        raise _refused("robot", e) from None
+    return LoadedRobot(config, info, multibody, models)
 
 
 @dataclass
@@ -134,27 +179,18 @@ def nominal_stance(robot_config, info: Dict[str, Any], multibody: MultibodyModel
     return {s: (p[0] - mx, p[1] - my, p[2]) for s, p in poses.items()}
 
 
-def prepare_run(scenario: Scenario, robot=None, generator_class: Optional[Callable] = None
-                ) -> PreparedRun:
+def prepare_run(scenario: Scenario, robot=None, generator_class: Optional[Callable] = None,
+                loaded: Optional[LoadedRobot] = None) -> PreparedRun:
     """Loads the robot, builds the settings and the generator and adds the footsteps.
 
     Raises ScenarioError naming the scenario key for anything refused. ``robot`` overrides the
-    robot config as ``(config, info)``; ``generator_class`` the generator (tests).
+    robot config as ``(config, info)``; ``loaded`` gives the robot already loaded
+    (:func:`load_robot`, reused by many walks); ``generator_class`` the generator (tests).
     """
     core = _core()
-    if robot is None:
-        try:
-            from legmotion.robot_config import load_robot_config
-            robot = load_robot_config(scenario.robot)
-        except ScenarioError:
-            raise
-        except Exception as e:  # any problem with the robot config refuses the scenario
-            raise _refused("robot", e) from None
-    config, info = robot
-    try:
-        multibody = MultibodyModel.from_robot_info(info)
-    except Exception as e:
-        raise _refused("robot", e) from None
+    if loaded is None:
+        loaded = load_robot(scenario.robot, robot)
+    config, info, multibody = loaded.config, loaded.info, loaded.multibody
 
     try:
         settings = _settings_from(scenario, core)
@@ -166,11 +202,11 @@ def prepare_run(scenario: Scenario, robot=None, generator_class: Optional[Callab
     if scenario.start is not None:
         start = {s: core.Pose2(p.x, p.y, p.yaw) for s, p in scenario.start.items()}
     else:
-        start = {s: core.Pose2(*p) for s, p in nominal_stance(config, info, multibody).items()}
+        start = {s: core.Pose2(*p) for s, p in loaded.nominal.items()}
 
     cls = generator_class or default_generator_class()
     try:
-        gen = cls(config, settings, start["left"], start["right"],
+        gen = cls(loaded.models, settings, start["left"], start["right"],
                   scenario.initial_double_support, scenario.final_double_support)
     except ValueError as e:
         raise _settings_error(e) from None
@@ -224,10 +260,18 @@ class _Progress:
             sys.stderr.flush()
 
 
-def drive(prep: PreparedRun, recorder: RunRecorder, progress: bool = False):
-    """Runs the walk cycle by cycle into ``recorder``; returns (stop reason or None, event log).
+#: The stop reason of a walk stopped by ``drive(..., cycle_budget=N)`` (a sweep's run.cycle_budget).
+CYCLE_BUDGET_FAILURE = "exceeded its cycle budget of {budget} cycles at t = {t:.3f} s"
 
-    Events apply in the cycle that produces the first row at or after their time.
+
+def drive(prep: PreparedRun, recorder, progress: bool = False, cycle_budget: Optional[int] = None):
+    """Runs the walk cycle by cycle into ``recorder`` (anything with ``record(output)``: a
+    :class:`RunRecorder` for ``legmotion run``, a sweep point's row recorder); returns (stop
+    reason or None, event log). The one loop of every open-loop walk: ``legmotion run`` and
+    every sweep point (:mod:`legmotion.sweep.point`).
+
+    Events apply in the cycle that produces the first row at or after their time. With
+    ``cycle_budget`` the walk stops after that many cycles (reason :data:`CYCLE_BUDGET_FAILURE`).
     """
     sc = prep.scenario
     gen = prep.generator
@@ -242,6 +286,9 @@ def drive(prep: PreparedRun, recorder: RunRecorder, progress: bool = False):
     k = 0
     try:
         while not gen.finished():
+            if cycle_budget is not None and k >= cycle_budget:
+                failure = CYCLE_BUDGET_FAILURE.format(budget=cycle_budget, t=gen.time())
+                break
             if k >= max_cycles:
                 failure = (f"the walk did not finish by t = {gen.time():.3f} s "
                            f"(end of the timeline {end:.3f} s)")

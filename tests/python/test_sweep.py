@@ -163,7 +163,50 @@ def test_each_point_equals_legmotion_run(tmp_path, reference):
         assert tbl["realized_x"][i] == pytest.approx(fp["realized"]["x"] - stand[0], abs=1e-9)
         assert tbl["realized_y"][i] == pytest.approx(fp["realized"]["y"] - stand[1], abs=1e-9)
         assert tbl["realized_yaw_deg"][i] == pytest.approx(fp["realized"]["yaw_deg"], abs=1e-9)
-        assert tbl["min_distance"][i] == pytest.approx(report["metrics"]["min_distance"], abs=1e-12)
+        assert tbl["min_distance"][i] == report["metrics"]["min_distance"], i
+        # the verdict's numbers, exactly as report.json has them
+        checks = report["checks"]
+        assert tbl["zmp_margin"][i] == -checks["zmp_outside_support_max"]["value"], i
+        failed = [n for n, c in checks.items() if not c["passed"] and c.get("enforced", True)]
+        assert tbl["failed_check"][i] == ("" if report["success"] else (failed[0] if failed else "completed")), i
+        assert tbl["outcome"][i] == ("success" if report["success"] else "failed"), i
+        qp = report["metrics"]["qp_status"]
+        assert tbl["cycles"][i] == report["metrics"]["cycles"], i
+        assert tbl["relaxed_cycles"][i] == qp.get("relaxed", 0), i
+        assert tbl["hold_cycles"][i] == qp.get("hold", 0) + qp.get("invalid", 0), i
+
+
+def _trajectory(folder: Path):
+    """trajectory.csv without its wall-time columns (time_us_*), as text rows."""
+    lines = (folder / "trajectory.csv").read_text().splitlines()
+    keep = [k for k, c in enumerate(lines[0].split(",")) if not c.startswith("time_us_")]
+    return [[r.split(",")[k] for k in keep] for r in lines]
+
+
+def test_a_walk_on_a_workers_reused_models_equals_a_fresh_legmotion_run_row_for_row(tmp_path):
+    """A sweep worker builds each robot's models once (RobotModels) and every point's generator
+    on them: after other walks on the same models, a point's walk is a fresh `legmotion run`'s,
+    trajectory row for row and verdict for verdict."""
+    from legmotion.run import execute_run, prepare_run, run_scenario
+    from legmotion.scenario import parse_scenario
+    spec = _spec()
+    runner = PointRunner(spec)
+    for i in (7, 2, 4):  # other walks first, on the same models
+        runner.run(i)
+    loaded = runner.robot("hrp2like")
+    for i in (6, 1):
+        sc = parse_scenario(runner.scenario_mapping(i), base_dir=spec.base_dir)
+        prep = prepare_run(sc, loaded=loaded)
+        reused = execute_run(prep, str(tmp_path / f"reused{i}"), progress=False, figures=False)
+        fresh = run_scenario(sc, str(tmp_path / f"fresh{i}"), progress=False, figures=False)
+        a, b = _trajectory(tmp_path / f"reused{i}"), _trajectory(tmp_path / f"fresh{i}")
+        assert len(a) == len(b) == 242  # header + 241 rows (row 0 and 240 cycles)
+        for k, (x, y) in enumerate(zip(a, b)):
+            assert x == y, f"point {i}, row {k}"
+        assert reused.report["checks"] == fresh.report["checks"]
+        assert (reused.success, reused.failure) == (fresh.success, fresh.failure)
+        for f in ("footprints.json",):
+            assert (tmp_path / f"reused{i}" / f).read_text() == (tmp_path / f"fresh{i}" / f).read_text()
 
 
 def test_the_table_holds_every_point_with_its_results(reference):

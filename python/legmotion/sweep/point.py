@@ -1,27 +1,28 @@
 """One sweep point: its scenario through the in-process generator and verdict, as a table row.
 
-A :class:`PointRunner` lives in a worker for the whole sweep: it loads each robot (config,
-multi-body model, nominal stance) once and builds one generator per point; nothing is written
-to disk per point. ``run(i)`` never raises: an input the scenario rules refuse is a row with
-outcome ``refused``, a Python error inside the walk a row with outcome ``error``.
+A :class:`PointRunner` lives in a worker for the whole sweep: it loads each robot once
+(:func:`legmotion.run.load_robot`: config, multi-body model, the compiled ``RobotModels`` every
+generator of it is built on, nominal stance) and builds one generator per point; nothing is
+written to disk per point. ``run(i)`` never raises: an input the scenario rules refuse is a row
+with outcome ``refused``, a Python error inside the walk a row with outcome ``error``.
 
-The walk follows ``legmotion run`` (:mod:`legmotion.run`): the same preparation (settings,
-stance, footsteps), the same loop (events, cycle limit, failure messages), the same footprint
-rules (a realized pose equal to the given one to 1e-9 m / 1e-7 deg is unmodified), so that a
-point's outcome equals that of ``legmotion run`` on the point's scenario (tested).
+The walk *is* ``legmotion run``'s, by construction: the same preparation
+(:func:`legmotion.run.prepare_run`), the same loop (:func:`legmotion.run.drive`: events, cycle
+limit, failure messages), the same verdict (the in-process checks, as
+:class:`legmotion.recorder.RunRecorder` decides them) and the same footprint rule (a realized
+pose equal to the given one to 1e-9 m / 1e-7 deg is unmodified). Only the recorder differs: this
+one keeps the few numbers of a row instead of writing a run folder.
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Tuple
-
-import numpy as np
+from collections import Counter
+from typing import Any, Dict, Optional, Tuple
 
 from legmotion.sweep.spec import SweepSpec, relative_pose, standing_sole
 
-__all__ = ["PointRunner", "RESULT_COLUMNS", "OUTCOMES", "failed_row"]
+__all__ = ["PointRunner", "RESULT_COLUMNS", "OUTCOMES", "failed_row", "walk_verdict"]
 
 #: Outcome of a point: the walk passed its verdict, failed it, was refused as input, ran out
 #: of its cycle budget, killed its worker (crashed), outlived its wall-time limit, or raised.
@@ -45,19 +46,11 @@ RESULT_COLUMNS: Dict[str, str] = {
     "wall_time_s": "float",
 }
 
-_SAME_POSITION = 1e-9  # [m], as legmotion.run
-_SAME_YAW_DEG = 1e-7
-_ZMP_EDGE = 3  # finite-difference edge rows left out, as shared/tools/check_run.py
-_PHASE_NAMES = {"InitialDouble": "initial_double", "Single": "single", "Double": "double",
-                "FinalDouble": "final_double"}
-_CHANGE_NAMES = {"Applied": "applied", "Frozen": "frozen", "AlreadyLanded": "already_landed"}
+_EMPTY = {"str": "", "bool": False, "int": 0, "float": math.nan}
 
 
 def _nan_row() -> Dict[str, Any]:
-    row: Dict[str, Any] = {}
-    for name, kind in RESULT_COLUMNS.items():
-        row[name] = {"str": "", "bool": False, "int": 0, "float": math.nan}[kind]
-    return row
+    return {name: _EMPTY[kind] for name, kind in RESULT_COLUMNS.items()}
 
 
 def failed_row(outcome: str, failure: str, given: Tuple[float, float, float] = (math.nan,) * 3
@@ -69,44 +62,71 @@ def failed_row(outcome: str, failure: str, given: Tuple[float, float, float] = (
     return row
 
 
-def _name(value: Any) -> str:
-    n = getattr(value, "name", None)
-    return str(n) if n is not None else str(value)
+class _RowRecorder:
+    """What a row needs of the cycles :func:`legmotion.run.drive` hands it, kept as
+    :class:`~legmotion.recorder.RunRecorder` keeps them for report.json (row 0 the initial
+    state; a row that does not advance in time is not recorded; the QP status of every row but
+    row 0; the smallest sphere-pair distance of every row)."""
+
+    __slots__ = ("rows", "t_last", "min_distance", "qp_status")
+
+    def __init__(self, generator):
+        self.rows = 0
+        self.t_last = -math.inf
+        self.min_distance = math.inf
+        self.qp_status: Counter = Counter()
+        self.record(generator.output())
+
+    def record(self, out) -> None:
+        t = out.t
+        if not t > self.t_last:
+            return
+        self.t_last = t
+        md = out.min_distance
+        if md < self.min_distance:
+            self.min_distance = md
+        if self.rows > 0:
+            self.qp_status[out.qp_status] += 1
+        self.rows += 1
 
 
-@dataclass
-class _Robot:
-    config: Any
-    info: Dict[str, Any]
-    multibody: Any
-    nominal: Dict[str, Tuple[float, float, float]]
-    polygons: Dict[str, np.ndarray]
+def walk_verdict(gen, failure: Optional[str], expect_collision: bool = False) -> Dict[str, Any]:
+    """Outcome, success, failed check, message and ZMP margin of a finished walk: the verdict
+    ``legmotion run`` writes into report.json (:func:`legmotion.recorder._verdict`, the
+    generator's in-process checks)."""
+    from legmotion.recorder import _verdict
+    v = _verdict(gen.checks(), gen, failure, expect_collision)
+    out: Dict[str, Any] = {}
+    for c in v["checks"]:
+        if c["name"] == "zmp_outside_support_max":
+            out["zmp_margin"] = -float(c["value"])
+    if v["success"]:
+        out.update(outcome="success", success=True, failed_check="", failure="")
+        return out
+    failed = "" if v["completed"] else "completed"
+    if not failed:
+        failed = next((c["name"] for c in v["checks"] if not c["passed"] and c.get("enforced", True)),
+                      "expect_collision" if expect_collision else "")
+    out.update(outcome="failed", success=False, failed_check=failed, failure=v["failure"] or "")
+    return out
 
 
 class PointRunner:
     """Runs points of one sweep; build one per worker."""
 
     def __init__(self, spec: SweepSpec):
-        from legmotion import _core
         self.spec = spec
-        self.core = _core
-        self._robots: Dict[str, _Robot] = {}
+        self._robots: Dict[str, Any] = {}  # name -> legmotion.run.LoadedRobot
         self._side, self._standing_given = standing_sole(spec.base, spec.step)
 
     # -- robots, once per worker ------------------------------------------------------------
 
-    def robot(self, name: str) -> _Robot:
+    def robot(self, name: str):
+        """The robot ``name`` loaded once (:class:`legmotion.run.LoadedRobot`)."""
         r = self._robots.get(name)
         if r is None:
-            from legmotion.multibody_zmp import MultibodyModel
-            from legmotion.robot_config import load_robot_config
-            from legmotion.run import nominal_stance
-            config, info = load_robot_config(name)
-            mb = MultibodyModel.from_robot_info(info)
-            polys = {s: np.asarray((info.get("sole_polygons") or {}).get(s, info["sole_polygon"]), float)
-                     for s in ("left", "right")}
-            r = _Robot(config, info, mb, nominal_stance(config, info, mb), polys)
-            self._robots[name] = r
+            from legmotion.run import load_robot
+            r = self._robots[name] = load_robot(name)
         return r
 
     def _robot_of(self, params: Dict[str, Any]) -> str:
@@ -134,12 +154,12 @@ class PointRunner:
     def run(self, i: int) -> Dict[str, Any]:
         """The result row of point i (without ``point`` and the parameter columns)."""
         wall = time.perf_counter()
+        from legmotion.run import prepare_run
         from legmotion.scenario import ScenarioError, parse_scenario
         try:
             mapping = self.scenario_mapping(i)
             scenario = parse_scenario(mapping, base_dir=self.spec.base_dir)
-            robot = self.robot(scenario.robot)
-            prep = self._prepare(scenario, robot)
+            prep = prepare_run(scenario, loaded=self.robot(scenario.robot))
         except ScenarioError as e:
             row = failed_row("refused", " ".join(str(e).split()))
             row["wall_time_s"] = time.perf_counter() - wall
@@ -149,137 +169,29 @@ class PointRunner:
             row["wall_time_s"] = time.perf_counter() - wall
             return row
         try:
-            row = self._walk(scenario, robot, prep)
+            row = self._walk(prep)
         except Exception as e:  # noqa: BLE001
             row = failed_row("error", f"{type(e).__name__}: {' '.join(str(e).split())}")
         row["wall_time_s"] = time.perf_counter() - wall
         return row
 
-    def _prepare(self, scenario, robot: _Robot):
-        """As legmotion.run.prepare_run, with the robot's models reused."""
-        from legmotion.run import _settings_error, _settings_from
-        from legmotion.scenario import ScenarioError
-        core = self.core
-        try:
-            settings = _settings_from(scenario, core)
-            if hasattr(settings, "validate"):
-                settings.validate()
-        except ValueError as e:
-            raise _settings_error(e) from None
-        if scenario.start is not None:
-            start = {s: core.Pose2(p.x, p.y, p.yaw) for s, p in scenario.start.items()}
-        else:
-            start = {s: core.Pose2(*p) for s, p in robot.nominal.items()}
-        from legmotion.run import default_generator_class
-        try:
-            gen = default_generator_class()(robot.config, settings, start["left"], start["right"],
-                                            scenario.initial_double_support,
-                                            scenario.final_double_support)
-        except ValueError as e:
-            raise _settings_error(e) from None
-        for step in scenario.footsteps:
-            fs = core.Footstep()
-            fs.side = core.Side.Left if step.side == "left" else core.Side.Right
-            fs.pose = core.Pose2(step.x, step.y, step.yaw)
-            fs.single_support = step.single_support
-            fs.double_support = step.double_support
-            fs.step_height = step.step_height
-            try:
-                gen.add_footstep(fs)
-            except ValueError as e:
-                text = " ".join(str(e).split())
-                fld, sep, what = text.partition(": ")
-                key = f"footsteps[{step.index}]" + (f".{fld}" if sep and fld.isidentifier() else "")
-                raise ScenarioError(key, what if sep and fld.isidentifier() else text) from None
-        return gen, start
-
-    def _walk(self, sc, robot: _Robot, prep) -> Dict[str, Any]:
-        gen, start = prep
-        core = self.core
-        dt = sc.control_period
+    def _walk(self, prep) -> Dict[str, Any]:
+        from legmotion.run import drive
+        sc, gen = prep.scenario, prep.generator
+        rec = _RowRecorder(gen)
         budget = self.spec.run.cycle_budget
-        max_cycles = int(math.ceil(sc.end_time / dt)) + 10
-        swing_sides = [f.side for f in sc.footsteps]
-        in_process = has_checks(gen)
-        # Per row (row 0 is the initial state): distance and QP status; without the in-process
-        # checks also what the Python ZMP replay needs (t, waist, q, support, sole poses).
-        T: List[float] = []
-        W: List[np.ndarray] = []
-        Q: List[np.ndarray] = []
-        SUP: List[str] = []
-        LS: List[np.ndarray] = []
-        RS: List[np.ndarray] = []
-        dist: List[float] = []
-        status: List[str] = []
-
-        def record(out) -> None:
-            T.append(float(out.t))
-            dist.append(float(out.min_distance))
-            status.append(str(out.qp_status))
-            if in_process:
-                return
-            W.append(out.waist)
-            Q.append(np.array(out.q))
-            phase = _PHASE_NAMES.get(_name(out.phase.kind), _name(out.phase.kind))
-            step = int(out.phase.step)
-            if phase == "single" and 0 <= step < len(swing_sides):
-                SUP.append("right" if swing_sides[step] == "left" else "left")
-            elif phase == "single":
-                SUP.append("double" if bool(out.double_support) else _name(out.support).lower())
-            else:
-                SUP.append("double")
-            LS.append(out.left_sole)
-            RS.append(out.right_sole)
-
-        record(gen.output())
-        pending = list(sc.events)
-        failure: Optional[str] = None
-        outcome = None
-        k = 0
-        try:
-            while not gen.finished():
-                if gen.failure():
-                    break
-                if budget is not None and k >= budget:
-                    outcome = "cycle_budget"
-                    failure = f"exceeded its cycle budget of {budget} cycles at t = {T[-1]:.3f} s"
-                    break
-                if k >= max_cycles:
-                    failure = f"the walk did not finish by t = {T[-1]:.3f} s " \
-                              f"(end of the timeline {sc.end_time:.3f} s)"
-                    break
-                t_next = (k + 1) * dt
-                while pending and pending[0].time <= t_next + 1e-9:
-                    ev = pending.pop(0)
-                    gen.change_footstep(ev.step, core.Pose2(ev.x, ev.y, ev.yaw))
-                t_before = T[-1]
-                out = gen.step()
-                k += 1
-                if float(out.t) > t_before + 1e-12:
-                    record(out)
-                elif not gen.failure():
-                    failure = f"the generator did not advance past t = {t_before:.3f} s"
-                    break
-        except Exception as e:  # the generator raised inside a cycle: a failed walk (as run)
-            failure = f"generator error after t = {T[-1]:.3f} s: " \
-                      f"{' '.join(str(e).split()) or type(e).__name__}"
-
+        failure, _ = drive(prep, rec, progress=False, cycle_budget=budget)
         row = _nan_row()
-        row.update(walk_verdict(gen, failure))
-        if outcome is not None:
-            row["outcome"] = outcome
-            row["failed_check"] = outcome
+        row.update(walk_verdict(gen, failure, sc.expect_collision))
+        cycles = max(rec.rows - 1, 0)
+        if budget is not None and cycles >= budget and not gen.finished():
+            row.update(outcome="cycle_budget", failed_check="cycle_budget")
         row["steps_completed"] = int(gen.steps_completed())
-        row["cycles"] = k
-        row["relaxed_cycles"] = sum(1 for s in status[1:] if s == "relaxed")
-        row["hold_cycles"] = sum(1 for s in status[1:] if s in ("hold", "invalid"))
-        d = np.asarray(dist)
-        d = d[np.isfinite(d)]
-        row["min_distance"] = float(d.min()) if d.size else math.nan
-        self._landing(row, gen, sc, start)
-        if not in_process:
-            row["zmp_margin"] = self._zmp_margin(robot, np.array(T), np.array(W), np.array(Q), SUP,
-                                                 np.array(LS), np.array(RS))
+        row["cycles"] = cycles
+        row["relaxed_cycles"] = rec.qp_status.get("relaxed", 0)
+        row["hold_cycles"] = rec.qp_status.get("hold", 0) + rec.qp_status.get("invalid", 0)
+        row["min_distance"] = float(rec.min_distance) if math.isfinite(rec.min_distance) else math.nan
+        self._landing(row, gen, sc, prep.start)
         return row
 
     def _landing(self, row: Dict[str, Any], gen, sc, start) -> None:
@@ -308,11 +220,9 @@ class PointRunner:
         fp = fps.get(step)
         if fp is None or stand_real is None:
             return
-        given, real = _pose3(fp.given), _pose3(fp.realized)
-        same = (abs(given[0] - real[0]) <= _SAME_POSITION and abs(given[1] - real[1]) <= _SAME_POSITION
-                and abs(math.degrees(math.atan2(math.sin(given[2] - real[2]), math.cos(given[2] - real[2]))))
-                <= _SAME_YAW_DEG)
-        if same:
+        from legmotion.recorder import _pose_dict, _same_pose
+        real = _pose3(fp.realized)
+        if _same_pose(_pose_dict(fp.given), _pose_dict(fp.realized)):  # as footprints.json
             row["realized_x"], row["realized_y"], row["realized_yaw_deg"] = \
                 row["given_x"], row["given_y"], row["given_yaw_deg"]
             row["modified_by"] = ""
@@ -322,115 +232,6 @@ class PointRunner:
             row["modified_by"] = "+".join(n for n, f in (("overlap", getattr(fp, "by_overlap", False)),
                                                          ("reach", getattr(fp, "by_reach", False))) if f)
 
-    def _zmp_margin(self, robot: _Robot, t, waist, q, support, lsole, rsole) -> float:
-        """Smallest signed distance of the multi-body ZMP inside the support polygon [m]."""
-        n = len(t)
-        if n < 2 * _ZMP_EDGE + 3:
-            return math.nan
-        z = robot.multibody.zmp(t, waist, q.reshape(n, -1)).zmp
-        worst = -math.inf
-        k = _ZMP_EDGE + 1
-        last = n - 1 - _ZMP_EDGE
-        while k < last:
-            j = k
-            while j < last and support[j] == support[k]:
-                j += 1
-            pts = []
-            for side, soles in (("left", lsole), ("right", rsole)):
-                if support[k] in (side, "double"):
-                    M = soles[k]
-                    poly = robot.polygons[side]
-                    pts.append(poly @ M[:2, :2].T + M[:2, 3])
-            hull = _convex_hull(np.concatenate(pts))
-            worst = max(worst, float(np.max(_signed_outside(z[k:j], hull))))
-            k = j
-        return -worst
-
-
-def has_checks(gen) -> bool:
-    """Whether the generator has the in-process checks (PatternGenerator.checks())."""
-    if not hasattr(gen, "checks"):
-        return False
-    has = getattr(gen, "has_checks", None)
-    return bool(has()) if callable(has) else True
-
-
-def run_uses_checks() -> bool:
-    """Whether ``legmotion run`` decides with the in-process checks (its RunRecorder); until it
-    does, its verdict is the walk's completion and so is a sweep point's."""
-    import importlib.util
-    return importlib.util.find_spec("legmotion.recorder") is not None
-
-
-def walk_verdict(gen, failure: Optional[str]) -> Dict[str, Any]:
-    """The verdict adapter: outcome, success, failed check, message (and the ZMP margin when the
-    checks give it) of a finished walk, as ``legmotion run`` decides them.
-
-    With the in-process checks (``PatternGenerator.checks()``: every check of
-    shared/tools/check_run.py) the ZMP margin is theirs, and so is the verdict once
-    ``legmotion run`` uses them; otherwise the verdict is the walk's completion (and without the
-    checks the caller replays the ZMP margin in Python).
-    """
-    stop = failure or " ".join(str(gen.failure() or "").split())
-    if not stop and not gen.finished():
-        stop = "the walk stopped before the end of its timeline"
-    n = len(gen.footprints())
-    if not stop and gen.steps_completed() != n:
-        stop = f"only {gen.steps_completed()} of {n} footsteps were completed"
-    out: Dict[str, Any] = {}
-    v = None
-    if has_checks(gen):
-        v = gen.checks().verdict(gen.footprints(), stop)
-        for c in v.checks:
-            if c.name == "zmp_outside_support_max":
-                out["zmp_margin"] = -float(c.value)
-    if v is None or not run_uses_checks():
-        if not stop:
-            out.update(outcome="success", success=True, failed_check="", failure="")
-        else:
-            out.update(outcome="failed", success=False, failed_check="completed", failure=stop)
-        return out
-    if bool(v.success):
-        out.update(outcome="success", success=True, failed_check="", failure="")
-        return out
-    failed = "" if v.completed else "completed"
-    if not failed:
-        failed = next((c.name for c in v.checks if not c.passed and c.enforced), "")
-    out.update(outcome="failed", success=False, failed_check=failed,
-               failure=" ".join(str(v.failure or stop or "a check failed").split()))
-    return out
-
 
 def _pose3(p) -> Tuple[float, float, float]:
     return (float(p.x), float(p.y), float(p.yaw))
-
-
-def _convex_hull(pts: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull (monotone chain)."""
-    pts = sorted(map(tuple, pts))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lo: list = []
-    hi: list = []
-    for p in pts:
-        while len(lo) >= 2 and cross(lo[-2], lo[-1], p) <= 0:
-            lo.pop()
-        lo.append(p)
-    for p in reversed(pts):
-        while len(hi) >= 2 and cross(hi[-2], hi[-1], p) <= 0:
-            hi.pop()
-        hi.append(p)
-    return np.array(lo[:-1] + hi[:-1])
-
-
-def _signed_outside(points: np.ndarray, hull: np.ndarray) -> np.ndarray:
-    """Per point: > 0 distance outside the CCW convex hull (by its worst edge), <= 0 inside."""
-    a = hull
-    e = np.roll(hull, -1, axis=0) - a
-    nrm = np.stack([e[:, 1], -e[:, 0]], axis=1) / (np.linalg.norm(e, axis=1)[:, None] + 1e-15)
-    d = np.einsum("ej,pej->pe", nrm, points[:, None, :] - a[None, :, :])
-    return d.max(axis=1)

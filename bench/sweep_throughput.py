@@ -2,7 +2,7 @@
 """Throughput of sweeps (docs/sweeps.md): one core in-process, the local engine on 1 and 2
 workers, a local two-worker Ray cluster (started inside a loopback-only network namespace).
 
-usage: .venv/bin/python bench/sweep_throughput.py [--points N] [--ray] [--out DIR]
+usage: .venv/bin/python bench/sweep_throughput.py [--points N] [--ray]
 
 Runs the first N points of a shuffled hrp2like feasible-stepping map (so that every kind of
 landing is in the sample) and prints one JSON document: points per second, the mean wall time
@@ -29,7 +29,7 @@ def sample_spec(points: int, folder: Path) -> Path:
             "random": {"samples": points, "seed": 21, "ranges": {
                 "landing_yaw_deg": [-60, -45, -30, -15, 0, 15, 30, 45, 60],
                 "landing_x": {"low": -0.3, "high": 0.5}, "landing_y": {"low": -0.3, "high": 0.5}}},
-            "run": {"batch": 16}}
+            "run": {"batch": 32}}
     path = folder / "spec.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     return path
@@ -62,10 +62,18 @@ def engine(spec_path: Path, out: Path, args):
     doc = json.loads((out / "sweep.json").read_text())
     run = doc["run"]
     n, w = run["points_run"], run["workers"]
+    start = run.get("start_s") or 0.0
+    own = n * run["mean_point_wall_time_s"]  # the points' own wall time, inside their workers
     return {"points": n, "workers": w, "command_wall_s": total, "engine_wall_s": run["wall_time_s"],
             "points_per_s": n / run["wall_time_s"], "mean_point_s": run["mean_point_wall_time_s"],
-            "overhead_per_point_s": (run["wall_time_s"] * w - n * run["mean_point_wall_time_s"]) / n,
-            "cpu_per_point_s": run.get("cpu_per_point_s"), "load_average": run.get("load_average")}
+            "worker_start_s": run.get("start_s"),
+            # wall time x workers not spent in a point, per point: with and without the start
+            "overhead_per_point_s": (run["wall_time_s"] * w - own) / n,
+            "overhead_per_point_after_start_s": ((run["wall_time_s"] - start) * w - own) / n,
+            "points_per_s_after_start": n / (run["wall_time_s"] - start) if run.get("start_s") else None,
+            # the sweep process and its local workers (Ray's workers are not its children)
+            "cpu_per_point_s": run["cpu_time_s"] / n if doc["engine"] == "local" else None,
+            "load_average": run.get("load_average")}
 
 
 def ray_engine(spec_path: Path, out: Path):
@@ -86,7 +94,7 @@ def ray_engine(spec_path: Path, out: Path):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--points", type=int, default=1000)
+    ap.add_argument("--points", type=int, default=3000)
     ap.add_argument("--ray", action="store_true")
     ap.add_argument("--engine-only", default=None)
     ap.add_argument("--spec", default=None)
@@ -107,8 +115,15 @@ def main():
         print(json.dumps(res), file=sys.stderr)
         if a.ray:
             res["ray_2_workers"] = ray_engine(spec, folder / "ray")
+        one = res["in_process_one_core"]["points_per_s"]
         res["speedup_local_2_over_1"] = (res["local_2_workers"]["points_per_s"]
                                          / res["local_1_worker"]["points_per_s"])
+        res["speedup_local_2_over_one_core"] = res["local_2_workers"]["points_per_s"] / one
+        if res["local_2_workers"].get("points_per_s_after_start"):
+            res["speedup_local_2_over_one_core_after_start"] = \
+                res["local_2_workers"]["points_per_s_after_start"] / one
+        if a.ray and "points_per_s" in res.get("ray_2_workers", {}):
+            res["speedup_ray_2_over_one_core"] = res["ray_2_workers"]["points_per_s"] / one
         res["load_average_after"] = os.getloadavg()
         print(json.dumps(res, indent=2))
     finally:

@@ -5,12 +5,15 @@ Both hand out *batches* of point indices to long-lived workers, each holding one
 every finished row to ``on_row(point, row)``. The rows do not depend on the engine: a point's
 row is a function of the spec and the point index alone.
 
-Local (:func:`run_local`): ``workers`` processes (default: every core this process may use).
-A worker sends each row as soon as its point is done, so the supervisor always knows which
-point a worker is running; a worker that dies (a crash in the C++ core, ``os.abort``...) has
-that point recorded as ``crashed``, one that runs a point longer than ``timeout_s`` is killed
-and the point recorded as ``timeout``; either way the worker is restarted and the rest of its
-batch runs on.
+Local (:func:`run_local`): ``workers`` processes (default: every core this process may use),
+each kept two batches ahead (the next batch waits in its pipe while it runs one). A worker
+sends the rows of a batch in one message when the batch is done, and says which point it is on
+through a shared slot (point index and start time: no message per point), so the supervisor
+always knows the point a worker is running; a worker that dies (a crash in the C++ core,
+``os.abort``...) has that point recorded as ``crashed``, one that runs a point longer than
+``timeout_s`` is killed and the point recorded as ``timeout``; either way the worker is
+restarted and the other points of its batches (those it had finished too: their rows died with
+it) run again on the pool.
 
 Ray (:func:`run_ray`): connects to an existing cluster (``address`` ``auto`` or
 ``HOST:PORT``), puts the spec once, and runs one task per batch, at most two per CPU in
@@ -61,10 +64,10 @@ def make_runner(runner: str, spec):
 # Local supervised pool
 
 
-def _worker_main(conn, spec, runner: str) -> None:
+def _worker_main(conn, slot, spec, runner: str) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the supervisor decides when to stop
     r = make_runner(runner, spec)
-    conn.send(("ready", None, None))
+    conn.send(("ready", None))
     while True:
         try:
             msg = conn.recv()
@@ -72,27 +75,42 @@ def _worker_main(conn, spec, runner: str) -> None:
             return
         if msg is None:
             return
+        rows = []
         for i in msg:
-            conn.send(("row", i, r.run(i)))
-        conn.send(("done", None, None))
+            slot[1] = time.monotonic()
+            slot[0] = i
+            rows.append((i, r.run(i)))
+        slot[0] = -1
+        conn.send(("rows", rows))
 
 
 class _Worker:
+    """A worker process, the batches sent to it (in order) and its slot: [point it runs or -1,
+    the time it started that point]."""
+
+    AHEAD = 2  # batches in flight per worker: the one it runs and the next
+
     def __init__(self, ctx, spec, runner: str):
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_worker_main, args=(child, spec, runner), daemon=True)
+        self.slot = ctx.RawArray("d", [-1.0, 0.0])
+        self.proc = ctx.Process(target=_worker_main, args=(child, self.slot, spec, runner), daemon=True)
         self.proc.start()
         child.close()
-        self.batch: Deque[int] = deque()
-        self.busy = False
+        self.batches: Deque[List[int]] = deque()
         self.ready = False
-        self.since = time.monotonic()  # start of the point it runs
+
+    @property
+    def busy(self) -> bool:
+        return bool(self.batches)
 
     def give(self, batch: List[int]) -> None:
-        self.batch = deque(batch)
-        self.busy = True
-        self.since = time.monotonic()
+        self.batches.append(batch)
         self.conn.send(batch)
+
+    def current(self) -> Optional[int]:
+        """The point the worker runs now (None between points)."""
+        i = int(self.slot[0])
+        return i if i >= 0 else None
 
     def stop(self, kill: bool = False) -> None:
         if kill:
@@ -117,26 +135,31 @@ def run_local(spec, indices: Sequence[int], on_row: OnRow, workers: Optional[int
     n_workers = max(1, min(workers, len(todo)))
     ctx = mp.get_context("spawn")  # no inherited state (threads, open files) in workers
     pool = [_Worker(ctx, spec, runner) for _ in range(n_workers)]
-    stats = {"workers": n_workers, "restarts": 0, "crashed": 0, "timeout": 0}
+    stats = {"workers": n_workers, "restarts": 0, "crashed": 0, "timeout": 0, "rerun": 0,
+             "start_s": None}  # until every worker of the first pool was ready
     timeout = spec.run.timeout_s
+    t_start = time.monotonic()
 
-    def replace(k: int, outcome: str, message: str) -> None:
+    def replace(k: int, point: Optional[int], outcome: str = "", message: str = "") -> None:
+        """Kills worker k (if alive), records ``point`` (the one it was on, if any) as
+        ``outcome`` and puts the other points of its batches back in front of the queue."""
         w = pool[k]
-        point = w.batch.popleft()
-        on_row(point, failed_row(outcome, message))
-        stats[outcome] += 1
-        rest = list(w.batch)
         w.stop(kill=True)
-        log(f"point {point}: {message}; worker restarted")
+        rest = [i for b in w.batches for i in b if i != point]
+        if point is not None:
+            on_row(point, failed_row(outcome, message))
+            stats[outcome] += 1
+            log(f"point {point}: {message}; worker restarted")
         if rest:
-            todo.appendleft(rest)
+            todo.extendleft(reversed(batches(rest, spec.run.batch)))
+            stats["rerun"] += len(rest)
         pool[k] = _Worker(ctx, spec, runner)
         stats["restarts"] += 1
 
     try:
         while todo or any(w.busy for w in pool):
             for w in pool:
-                if w.ready and not w.busy and todo:
+                while w.ready and len(w.batches) < _Worker.AHEAD and todo:
                     w.give(todo.popleft())
             waitables = [w.conn for w in pool] + [w.proc.sentinel for w in pool]
             mp_wait(waitables, timeout=0.5)
@@ -144,32 +167,30 @@ def run_local(spec, indices: Sequence[int], on_row: OnRow, workers: Optional[int
                 died = False
                 try:
                     while w.conn.poll():
-                        kind, i, row = w.conn.recv()
+                        kind, rows = w.conn.recv()
                         if kind == "ready":
                             w.ready = True
-                        elif kind == "row":
-                            w.batch.popleft()
-                            on_row(i, row)
-                            w.since = time.monotonic()
-                        elif kind == "done":
-                            w.busy = False
+                            if stats["start_s"] is None and all(v.ready for v in pool):
+                                stats["start_s"] = time.monotonic() - t_start
+                        elif kind == "rows":
+                            w.batches.popleft()
+                            for i, row in rows:
+                                on_row(i, row)
                 except (EOFError, OSError):
                     died = True
                 if died or not w.proc.is_alive():
-                    if w.busy and w.batch:
-                        code = w.proc.exitcode
-                        replace(k, "crashed", CRASHED)
-                        if code is not None:
-                            log(f"(exit code {code})")
-                    else:  # died idle or while starting: start another
+                    if not w.ready and not w.busy:
                         w.stop(kill=True)
-                        if not w.ready:
-                            raise RuntimeError("a sweep worker failed to start "
-                                               f"(exit code {w.proc.exitcode})")
-                        pool[k] = _Worker(ctx, spec, runner)
-                        stats["restarts"] += 1
-                elif w.busy and w.batch and time.monotonic() - w.since > timeout:
-                    replace(k, "timeout", f"ran longer than its wall-time limit of {timeout:g} s")
+                        raise RuntimeError("a sweep worker failed to start "
+                                           f"(exit code {w.proc.exitcode})")
+                    point = w.current() if w.busy else None
+                    replace(k, point, "crashed", CRASHED)
+                    if point is not None:
+                        log(f"(exit code {w.proc.exitcode})")
+                elif w.busy:
+                    point = w.current()
+                    if point is not None and time.monotonic() - w.slot[1] > timeout:
+                        replace(k, point, "timeout", f"ran longer than its wall-time limit of {timeout:g} s")
     finally:
         for w in pool:
             w.stop(kill=bool(todo) or any(w.busy for w in pool))

@@ -155,6 +155,9 @@ void expose_walk_checks(nb::module_& m) {
       .def("last", &WalkChecks::last, nb::rv_policy::reference_internal)
       .def("zmp", [](const WalkChecks& w) { return Eigen::MatrixX2d(w.zmp()); },
            "Multi-body ZMP of every row so far, (rows, 2) [m] (trajectory.csv's zmp_x, zmp_y).")
+      .def("zmp_outside", [](const WalkChecks& w) { return Eigen::VectorXd(w.zmp_outside()); },
+           "Per row, the signed distance of the multi-body ZMP outside the support polygon [m] (negative "
+           "inside), final up to rows() - 4.")
       .def("verdict",
            nb::overload_cast<const std::vector<RealizedFootstep>&, const std::string&>(&WalkChecks::verdict, nb::const_),
            nb::arg("footprints"), nb::arg("stop_reason") = "")

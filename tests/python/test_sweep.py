@@ -166,7 +166,7 @@ def test_each_point_equals_legmotion_run(tmp_path, reference):
         assert tbl["min_distance"][i] == report["metrics"]["min_distance"], i
         # the verdict's numbers, exactly as report.json has them
         checks = report["checks"]
-        assert tbl["zmp_margin"][i] == -checks["zmp_outside_support_max"]["value"], i
+        assert min(tbl["zmp_margin"][i], 0.0) == -checks["zmp_outside_support_max"]["value"], i
         failed = [n for n, c in checks.items() if not c["passed"] and c.get("enforced", True)]
         assert tbl["failed_check"][i] == ("" if report["success"] else (failed[0] if failed else "completed")), i
         assert tbl["outcome"][i] == ("success" if report["success"] else "failed"), i
@@ -221,6 +221,7 @@ def test_the_table_holds_every_point_with_its_results(reference):
     assert all(m for m, y in zip(t["modified_by"], t["landing_y"]) if y == 0.0)
     assert all(c == 240 for c in t["cycles"])
     assert all(math.isfinite(z) for z in t["zmp_margin"])
+    assert t["zmp_margin"][t["point"].index(3)] > 0.0  # the nominal step (x 0.2, y 0.19): ZMP inside
     assert (out / "map.npz").exists()
     assert sorted(os.listdir(out / "figures")) == ["map.png"]
     assert not (out / "parts").exists()

@@ -122,6 +122,11 @@ class WalkChecks {
   /// 1 .. n-2 as check_run.py computes them on these n rows; row 0 and row n-1 (no central
   /// velocity there) repeat their neighbour.
   Eigen::Ref<const Eigen::MatrixX2d> zmp() const { return zmp_.topRows(static_cast<Eigen::Index>(n_)); }
+  /// Per row, the signed distance of that multi-body ZMP outside the support polygon [m]
+  /// (negative inside: the margin), final for rows up to rows() - 4 (0 after them); the check
+  /// zmp_outside_support_max is the largest of 0 and these over rows 1 + e .. n - 2 - e
+  /// (e = CheckLimits::zmp_edge_samples). A sweep's zmp_margin (docs/sweeps.md).
+  Eigen::Ref<const Eigen::VectorXd> zmp_outside() const { return zmp_outside_.head(static_cast<Eigen::Index>(n_)); }
 
   /// The checks over the rows so far. `footprints`: every footstep of the walk (as in
   /// footprints.json); `stop_reason`: why the walk stopped, empty when it completed.

@@ -20,9 +20,11 @@ import time
 from collections import Counter
 from typing import Any, Dict, Optional, Tuple
 
+import numpy as np
+
 from legmotion.sweep.spec import SweepSpec, relative_pose, standing_sole
 
-__all__ = ["PointRunner", "RESULT_COLUMNS", "OUTCOMES", "failed_row", "walk_verdict"]
+__all__ = ["PointRunner", "RESULT_COLUMNS", "OUTCOMES", "failed_row", "walk_verdict", "zmp_margin"]
 
 #: Outcome of a point: the walk passed its verdict, failed it, was refused as input, ran out
 #: of its cycle budget, killed its worker (crashed), outlived its wall-time limit, or raised.
@@ -90,16 +92,24 @@ class _RowRecorder:
         self.rows += 1
 
 
+def zmp_margin(checks) -> float:
+    """Smallest signed distance of the multi-body ZMP inside the support polygon [m] (negative:
+    outside) over the rows the check ``zmp_outside_support_max`` takes (1 + e .. n - 2 - e, e the
+    edge samples), so that ``min(zmp_margin, 0) == -zmp_outside_support_max``; NaN without such rows."""
+    d = np.asarray(checks.zmp_outside())
+    e = int(checks.limits.zmp_edge_samples)
+    seg = d[1 + e:len(d) - 1 - e]
+    return 0.0 - float(seg.max()) if seg.size else math.nan
+
+
 def walk_verdict(gen, failure: Optional[str], expect_collision: bool = False) -> Dict[str, Any]:
     """Outcome, success, failed check, message and ZMP margin of a finished walk: the verdict
     ``legmotion run`` writes into report.json (:func:`legmotion.recorder._verdict`, the
     generator's in-process checks)."""
     from legmotion.recorder import _verdict
-    v = _verdict(gen.checks(), gen, failure, expect_collision)
-    out: Dict[str, Any] = {}
-    for c in v["checks"]:
-        if c["name"] == "zmp_outside_support_max":
-            out["zmp_margin"] = -float(c["value"])
+    checks = gen.checks()
+    v = _verdict(checks, gen, failure, expect_collision)
+    out: Dict[str, Any] = {"zmp_margin": zmp_margin(checks)}
     if v["success"]:
         out.update(outcome="success", success=True, failed_check="", failure="")
         return out

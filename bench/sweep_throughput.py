@@ -73,6 +73,8 @@ def engine(spec_path: Path, out: Path, args):
             "points_per_s_after_start": n / (run["wall_time_s"] - start) if run.get("start_s") else None,
             # the sweep process and its local workers (Ray's workers are not its children)
             "cpu_per_point_s": run["cpu_time_s"] / n if doc["engine"] == "local" else None,
+            "supervisor_cpu_per_point_s": run.get("cpu_time_supervisor_s", 0.0) / n,
+            "workers_cpu_per_point_s": run["cpu_time_workers_s"] / n if doc["engine"] == "local" else None,
             "load_average": run.get("load_average")}
 
 

@@ -67,6 +67,9 @@ def make_runner(runner: str, spec):
 def _worker_main(conn, slot, spec, runner: str) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the supervisor decides when to stop
     r = make_runner(runner, spec)
+    warm = getattr(r, "warm", None)
+    if warm is not None:
+        warm()  # imports and the base robot's models, before the first batch
     conn.send(("ready", None))
     while True:
         try:

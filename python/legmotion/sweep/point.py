@@ -139,6 +139,14 @@ class PointRunner:
             r = self._robots[name] = load_robot(name)
         return r
 
+    def warm(self) -> None:
+        """Loads the base scenario's robot now (a worker does before its first batch); a robot
+        that cannot load is left to the points, whose rows say so."""
+        try:
+            self.robot(self._robot_of({}))
+        except Exception:  # noqa: BLE001
+            pass
+
     def _robot_of(self, params: Dict[str, Any]) -> str:
         from legmotion.sweep.spec import resolve_robot
         if "robot" in params:

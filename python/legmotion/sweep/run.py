@@ -65,11 +65,13 @@ def code_identity() -> str:
     return f"{getattr(legmotion, '__version__', '?')}+{h.hexdigest()[:16]}"
 
 
-def _cpu_seconds() -> float:
+def _cpu_seconds() -> tuple:
+    """CPU time [s] of this process (the supervisor) and of its finished children (the local
+    workers, once joined)."""
     import resource
     own = resource.getrusage(resource.RUSAGE_SELF)
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime
 
 
 def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Optional[int] = None,
@@ -134,7 +136,9 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     finally:
         writer.flush()
     elapsed = time.perf_counter() - wall
-    cpu = _cpu_seconds() - cpu0
+    cpu1 = _cpu_seconds()
+    cpu_self, cpu_kids = cpu1[0] - cpu0[0], cpu1[1] - cpu0[1]
+    cpu = cpu_self + cpu_kids
 
     tbl = table.write_table(out_dir, params)
     outcomes = Counter(tbl.column("outcome").to_pylist())
@@ -146,6 +150,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
                     # CPU of this process and its (finished) local workers: the cost of a point
                     # on a shared machine, where wall time measures the other sessions too
                     "cpu_time_s": cpu, "cpu_per_point_s": cpu / count[0] if count[0] else None,
+                    "cpu_time_supervisor_s": cpu_self, "cpu_time_workers_s": cpu_kids,
                     "load_average": list(os.getloadavg()),
                     **stats},
                host={"machine": platform.node(), "cpus": os.cpu_count(),

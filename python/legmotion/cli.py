@@ -90,8 +90,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--figures", action="store_true", help="with --closed-loop: draw the figures")
     sim.add_argument("--quiet", "-q", action="store_true", help="with --closed-loop: no summary")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the whole run)")
-    sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
-    sim.add_argument("--kd", type=float, default=1e3, help="servo damping [N m s/rad] (default 1e3)")
+    sim.add_argument("--kp", type=float, default=None,
+                     help="servo stiffness [N m/rad] (default 1e5; open loop: scaled to the robot, "
+                          "docs/simulation.md)")
+    sim.add_argument("--kd", type=float, default=None,
+                     help="servo damping [N m s/rad] (default 1e3; open loop: scaled to the robot)")
     sim.add_argument("--json", metavar="PATH", default=None, help="also write the result as JSON")
     sim.add_argument("--view", action="store_true",
                      help="also write RUN_DIR/view.html with the simulated robot as a ghost")
@@ -195,7 +198,7 @@ def _closed_loop(args) -> int:
 
     try:
         scenario = load_scenario(args.run_dir)
-        sim = SimulationSettings(kp=args.kp, kd=args.kd)
+        sim = SimulationSettings(**{k: v for k, v in (("kp", args.kp), ("kd", args.kd)) if v is not None})
         if args.bump:
             step, _, height = args.bump.partition(":")
             sim.bumps = [bump_under_step(scenario, int(step), float(height or 0.005))]
@@ -262,7 +265,7 @@ def _simulate(args) -> int:
 
         doc = {"stayed_up": bool(result.stayed_up), "fall_time": result.fall_time,
                "fall_reason": result.fall_reason, "metrics": result.metrics,
-               "settings": {"kp": args.kp, "kd": args.kd, "duration": args.duration}}
+               "settings": dict(result.settings, duration=args.duration)}
         write_file_atomic(args.json, json.dumps(doc, indent=2, default=float))
     return 0 if result.stayed_up else 1
 

@@ -9,7 +9,8 @@ Loads and validates the config (the same loader as every run), then reports:
 - **spheres**: for each link with spheres, the inflation that holds its mesh (when trimesh and the
   meshes are there); on the feet, how far a sphere reaches beyond the sole polygon seen from above
   (``protrusion``: fails above :data:`MAX_PROTRUSION`: two soles placed the generator's foot margin
-  apart would bring such spheres closer than d_s); the smallest left-right sphere distance in the
+  apart would bring such spheres closer than d_s; a sphere whose config entry gives the reason in
+  ``beyond_sole`` is reported as a warning with that reason instead); the smallest left-right sphere distance in the
   half-sitting stance (fails below d_s, warns below d_s + 1 cm);
 - a drawing (``robot.png``): front, side, top and an oblique view with the skeleton, spheres,
   soles and (faintly) the meshes of the sphere links;
@@ -50,14 +51,15 @@ class CheckResult:
 
 
 class _Model:
-    """The robot of a loaded config: Pinocchio model of info["urdf"], locked joints applied."""
+    """The robot of a loaded config: Pinocchio model of info["urdf"] on a free flyer at the
+    identity (the root link at the origin, its mass in the COM), locked joints applied."""
 
     def __init__(self, config, info):
         import pinocchio as pin
 
         self.pin = pin
         self.info = info
-        self.model = pin.buildModelFromUrdf(info["urdf"])
+        self.model = pin.buildModelFromUrdf(info["urdf"], pin.JointModelFreeFlyer())
         self.data = self.model.createData()
         self.names = list(info["joint_names"])
         self.half_sitting = np.asarray(config.half_sitting, dtype=float)
@@ -119,7 +121,8 @@ def sphere_protrusions(config, info) -> List[dict]:
                 continue
             c = np.linalg.inv(m.frame(info["sole_frames"][side])) @ np.r_[m.sphere_world(s), 1.0]
             d = float(inside_distance(polys[side], c[:2][None])[0])
-            out.append({"name": s["name"], "side": side, "protrusion": s["radius"] - d})
+            out.append({"name": s["name"], "side": side, "protrusion": s["radius"] - d,
+                        "reason": s.get("beyond_sole")})
     return out
 
 
@@ -187,7 +190,7 @@ def _draw(m: _Model, config, info, path: str) -> str:
     for s in _SIDES:  # in the URDF's chain order (joint ids grow along a chain)
         names = sorted((m.role[(s, r)] for r in roles), key=m.model.getJointId)
         chains[s] = [np.zeros(3)] + [m.joint(n)[:3, 3] for n in names] + [T_sole[s][:3, 3]]
-    joints = np.array([m.data.oMi[i].translation for i in range(1, m.model.njoints)]) + shift
+    joints = np.array([m.data.oMi[i].translation for i in range(2, m.model.njoints)]) + shift
     spheres = [(m.sphere_world(s) + shift, s["radius"], s.get("leg") or ("left" if s["name"].startswith("l") else "right"))
                for s in info["collision_spheres"]]
     polys = _polygons(info)
@@ -342,7 +345,12 @@ def check_robot(config_path: str, out_dir: str, walks: bool = True, draw: bool =
         lines.append(f"feet: {len(prot)} spheres on the feet; the farthest beyond its sole (seen from above) is "
                      f"{w['name']} by {w['protrusion'] * 1000:.1f} mm (limit {MAX_PROTRUSION * 1000:.0f} mm)")
         for p in prot:
-            if p["protrusion"] > MAX_PROTRUSION + 1e-4:
+            if p["protrusion"] > MAX_PROTRUSION + 1e-4 and p.get("reason"):
+                # documented in the config (collision_spheres[i].beyond_sole): a warning, with its reason
+                warnings.append(f"sphere {p['name']} reaches {p['protrusion'] * 1000:.1f} mm beyond the "
+                                f"{p['side']} sole (> {MAX_PROTRUSION * 1000:.0f} mm), documented in the config: "
+                                f"{p['reason']}")
+            elif p["protrusion"] > MAX_PROTRUSION + 1e-4:
                 failures.append(f"sphere {p['name']} sticks out of the {p['side']} sole by "
                                 f"{p['protrusion'] * 1000:.1f} mm (> {MAX_PROTRUSION * 1000:.0f} mm): two soles "
                                 "placed the foot margin apart would bring the spheres closer than d_s")

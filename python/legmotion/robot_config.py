@@ -611,7 +611,7 @@ def _build(doc, path: Path):
         if not isinstance(s, dict):
             raise RobotConfigError(f, "must be a mapping name/link/center/radius")
         for k in s:
-            if k not in ("name", "link", "center", "radius"):
+            if k not in ("name", "link", "center", "radius", "beyond_sole"):
                 raise RobotConfigError(f"{f}.{k}", "unknown key")
         for k in ("name", "link", "center", "radius"):
             if k not in s:
@@ -626,6 +626,12 @@ def _build(doc, path: Path):
         out_spheres.append(sp)
         info_spheres.append({"name": sp.name, "link": sp.link, "center": list(map(float, sp.center)),
                              "radius": sp.radius})
+        if "beyond_sole" in s:  # why a foot sphere may reach beyond its sole (robot check warns)
+            reason = s["beyond_sole"]
+            if not isinstance(reason, str) or not reason.strip():
+                raise RobotConfigError(f"{f}.beyond_sole", "must be a non-empty text: the reason the sphere may "
+                                       "reach beyond its sole")
+            info_spheres[-1]["beyond_sole"] = " ".join(reason.split())
     cfg.collision_spheres = out_spheres
 
     pairs = doc.get("collision_pairs", "left_vs_right")

@@ -78,15 +78,19 @@ class FitResult:
 
 
 # ---------------------------------------------------------------------------------------------
-# Kinematics (Pinocchio, fixed base at the root link)
+# Kinematics (Pinocchio, the root link at the origin)
 
 
 class _Kin:
+    """The URDF on a free flyer left at the identity: the root link at the world origin, and
+    its own mass in the COM (a fixed-base model lumps the root link into the universe, which
+    ``centerOfMass`` leaves out)."""
+
     def __init__(self, urdf: str):
         import pinocchio as pin
 
         self.pin = pin
-        self.model = pin.buildModelFromUrdf(urdf)
+        self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
         self.data = self.model.createData()
 
     def q_of(self, values: Dict[str, float]) -> np.ndarray:
@@ -121,9 +125,9 @@ def _find_legs(tree: UrdfTree, kin: _Kin) -> Dict[str, dict]:
     model = kin.model
     kin.fk({})
     children = {i: [] for i in range(model.njoints)}
-    for i in range(1, model.njoints):
+    for i in range(2, model.njoints):  # joint 1 is the free flyer
         children[model.parents[i]].append(i)
-    leaves = [i for i in range(1, model.njoints) if not children[i]]
+    leaves = [i for i in range(2, model.njoints) if not children[i]]
     cand = {}
     for i in leaves:
         p = kin.data.oMi[i].translation
@@ -135,7 +139,7 @@ def _find_legs(tree: UrdfTree, kin: _Kin) -> Dict[str, dict]:
     legs = {}
     for side, (leaf, _) in cand.items():
         chain, j = [], leaf
-        while j > 0:
+        while j > 1:
             chain.append(model.names[j])
             j = model.parents[j]
         chain.reverse()
@@ -406,7 +410,7 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
             warnings.append(f"{key}: sphere union volume {q['volume_ratio']:.2f}x the convex hull (bound 2x)")
 
     leg_joints = {n for s in _SIDES for n in legs[s]["chain"]}
-    locked = {kin.model.names[i]: 0.0 for i in range(1, kin.model.njoints)
+    locked = {kin.model.names[i]: 0.0 for i in range(2, kin.model.njoints)
               if kin.model.names[i] not in leg_joints}
     name = settings.name or re.sub(r"[^A-Za-z0-9_]+", "_", tree.name).strip("_") or "robot"
     legs_cfg = {}

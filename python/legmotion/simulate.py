@@ -46,7 +46,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 __all__ = ["SimulationSettings", "SimulationModel", "SimulationResult", "build_model", "PhysicsLog",
-           "initial_state",
+           "initial_state", "robot_scaling", "settings_for_robot", "REFERENCE_SOLE_TO_STANCE",
            "load_run_trajectory", "simulate_trajectory", "simulate_run", "RunTrajectory",
            "hold_first_sample"]
 
@@ -75,6 +75,9 @@ class SimulationSettings:
     # Rigid boxes on the ground, each {"x", "y", "yaw_deg", "length", "width", "height"} [m]: a
     # bump under a landing makes that foot touch down early (docs/simulation.md).
     bumps: List[Dict[str, float]] = field(default_factory=list)
+    # The robot's factor r (settings_for_robot): kp / r, kd / r, contact_timeconst x r were
+    # applied to the defaults; 1 for a robot whose soles are as wide for its stance as hrp2like's.
+    robot_scaling: float = 1.0
 
     def validate(self) -> None:
         positive = ("kp", "armature", "timestep", "friction", "contact_timeconst",
@@ -88,6 +91,8 @@ class SimulationSettings:
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: must be non-negative and finite, got {v}")
+        if not (math.isfinite(self.robot_scaling) and 0 < self.robot_scaling <= 1):
+            raise ValueError(f"robot_scaling: must be in (0, 1], got {self.robot_scaling}")
         if not 0 < self.fall_height_ratio < 1:
             raise ValueError(f"fall_height_ratio: must be in (0, 1), got {self.fall_height_ratio}")
         for i, b in enumerate(self.bumps):
@@ -125,6 +130,7 @@ class SimulationModel:
     ft_torque_adr: Dict[str, int] = field(default_factory=dict)
     ft_sites: Dict[str, int] = field(default_factory=dict)
     ft_in_sole: Dict[str, np.ndarray] = field(default_factory=dict)  # sensor origin, sole frame [m]
+    sole_polygons: Dict[str, np.ndarray] = field(default_factory=dict)  # side -> (M, 2), own sole frame
 
 
 @dataclass
@@ -144,6 +150,8 @@ class RunTrajectory:
     sole_frames: Dict[str, str]
     sole_polygon: np.ndarray
     root_link: str
+    sole_polygons: Dict[str, np.ndarray] = field(default_factory=dict)  # side -> own outline
+    locked_joints: Dict[str, float] = field(default_factory=dict)  # non-leg joints held [rad]
 
 
 @dataclass
@@ -176,7 +184,14 @@ class SimulationResult:
                 f"(filtered, away from support changes: rms {m['zmp_error_filtered_steady']['rms']:.4f} / "
                 f"p99 {m['zmp_error_filtered_steady']['p99']:.4f} m), ZMP on a sole edge "
                 f"{m['zmp_on_sole_edge_time']:.3f} s, "
-                f"max stance slip {m['max_slip']:.4f} m")
+                f"max stance slip {m['max_slip']:.4f} m" + self._scaling_note())
+
+    def _scaling_note(self) -> str:
+        s = self.settings
+        if s.get("robot_scaling", 1.0) >= 1.0:
+            return ""
+        return (f" (settings scaled to the robot, r = {s['robot_scaling']:.2f}: kp {s['kp']:.3g}, "
+                f"kd {s['kd']:.3g}, contact time constant {s['contact_timeconst'] * 1000:.2f} ms)")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -190,8 +205,15 @@ def _quat_wxyz(xyzw: Sequence[float]) -> np.ndarray:
 
 def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, str],
                 sole_polygon: Sequence[Sequence[float]], root_link: str = "WAIST_LINK",
-                settings: Optional[SimulationSettings] = None) -> SimulationModel:
-    """The MuJoCo model of the robot on flat ground (see the module doc)."""
+                settings: Optional[SimulationSettings] = None, *,
+                sole_polygons: Optional[Dict[str, Sequence[Sequence[float]]]] = None,
+                locked_joints: Optional[Dict[str, float]] = None) -> SimulationModel:
+    """The MuJoCo model of the robot on flat ground (see the module doc).
+
+    ``sole_polygons`` (side -> outline in its sole frame) gives each foot its own collision
+    outline; without it both feet take ``sole_polygon``. Every joint of the URDF that is not in
+    ``joint_names`` is locked, as the generator holds it: at its ``locked_joints`` value (0 when
+    not listed) [rad or m]."""
     from legmotion.extras import require
     mujoco = require("sim", "mujoco")
 
@@ -215,6 +237,7 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
     root = spec.body(root_link)
     if root is None:
         raise ValueError(f"root_link: no body {root_link!r} in {urdf}")
+    _lock_joints(mujoco, spec, set(joint_names), dict(locked_joints or {}))
     root.add_freejoint(name="root")
 
     floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
@@ -223,17 +246,14 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
     spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1])
 
     poly = np.asarray(sole_polygon, dtype=float)
-    lo, hi = poly.min(axis=0), poly.max(axis=0)
-    half = [(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, settings.foot_height / 2]
-    centre = [(hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, settings.foot_height / 2]
+    polys = {side: np.asarray((sole_polygons or {}).get(side, poly), dtype=float) for side in SIDES}
     solref = [settings.contact_timeconst, settings.contact_dampratio]
     floor.solref = solref
     for i, side in enumerate(SIDES):
         body = spec.body(sole_frames[side])
         if body is None:
             raise ValueError(f"sole_frames.{side}: no link {sole_frames[side]!r} in {urdf}")
-        g = body.add_geom(name=f"{side}_foot", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
-                          pos=centre, rgba=[0.3, 0.3, 0.8, 1])
+        g = _foot_geom(mujoco, spec, body, side, polys[side], settings.foot_height)
         g.friction = [settings.friction, 0.005, 0.0001]
         g.solref = solref
         g.mass = 0.0  # the URDF inertials hold the foot mass
@@ -306,7 +326,7 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
         sole_sites={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_sole")
                     for s in SIDES},
         floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
-        sole_polygon=poly, mass=float(np.sum(model.body_mass)), settings=settings,
+        sole_polygon=poly, sole_polygons=polys, mass=float(np.sum(model.body_mass)), settings=settings,
         ground_geoms=frozenset([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")] + [
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"bump_{i}")
             for i in range(len(settings.bumps))]),
@@ -316,6 +336,60 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
         ft_torque_adr={s: _sensor_adr(model, f"{s}_ft_torque") for s in SIDES},
         ft_sites={s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_ft") for s in SIDES},
         ft_in_sole=ft_in_sole)
+
+
+def _foot_geom(mujoco, spec, body, side: str, poly: np.ndarray, height: float):
+    """The foot's collision geom in its sole frame: the sole outline as its bottom face, ``height``
+    tall. A box when the outline is its own bounding rectangle (hrp2like, Talos), else the
+    outline extruded as a convex mesh (G1's rounded sole: a box would stand on corners the foot
+    does not have)."""
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    box_area = float(np.prod(hi - lo))
+    P = poly
+    area = 0.5 * abs(float(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - P[:, 1] * np.roll(P[:, 0], -1))))
+    rgba = [0.3, 0.3, 0.8, 1]
+    if area >= box_area * (1.0 - 1e-6):
+        half = [(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, height / 2]
+        centre = [(hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, height / 2]
+        return body.add_geom(name=f"{side}_foot", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
+                             pos=centre, rgba=rgba)
+    verts = np.vstack([np.c_[P, np.zeros(len(P))], np.c_[P, np.full(len(P), height)]])
+    mesh = spec.add_mesh(name=f"{side}_sole_mesh")
+    mesh.uservert = verts.ravel().tolist()
+    return body.add_geom(name=f"{side}_foot", type=mujoco.mjtGeom.mjGEOM_MESH,
+                         meshname=f"{side}_sole_mesh", rgba=rgba)
+
+
+def _lock_joints(mujoco, spec, moving: set, values: Dict[str, float]) -> None:
+    """Removes every joint not in ``moving``, its child body turned (hinge) or moved (slide) to
+    the joint's ``values`` entry (0 when absent), so that the locked joints hold as in the
+    generator's model instead of swinging free."""
+    for j in list(spec.joints):
+        if j.name in moving or j.type not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+            continue
+        b = j.parent
+        v = float(values.get(j.name, 0.0)) - float(j.ref)
+        axis = np.asarray(j.axis, dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        quat = np.asarray(b.quat, dtype=float)
+        quat = quat / np.linalg.norm(quat)
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, quat)
+        R = R.reshape(3, 3)
+        jpos = np.asarray(j.pos, dtype=float)
+        if j.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            b.pos = (np.asarray(b.pos, dtype=float) + R @ (axis * v)).tolist()
+        else:
+            qa = np.empty(4)
+            mujoco.mju_axisAngle2Quat(qa, axis, v)
+            Ra = np.empty(9)
+            mujoco.mju_quat2Mat(Ra, qa)
+            # the body frame turned about the joint axis through the joint's position
+            b.pos = (np.asarray(b.pos, dtype=float) + R @ (jpos - Ra.reshape(3, 3) @ jpos)).tolist()
+            q = np.empty(4)
+            mujoco.mju_mulQuat(q, quat, qa)
+            b.quat = q.tolist()
+        spec.delete(j)
 
 
 def _sensor_adr(model, name: str) -> int:
@@ -353,7 +427,10 @@ def load_run_trajectory(run_dir: str) -> RunTrajectory:
         zmp_ref=cols(["zmp_ref_x", "zmp_ref_y"]), joint_names=names, urdf=robot["urdf"],
         sole_frames=dict(robot.get("sole_frames", {"left": "l_sole", "right": "r_sole"})),
         sole_polygon=np.asarray(robot["sole_polygon"], dtype=float),
-        root_link=robot.get("root_link", "WAIST_LINK"))
+        root_link=robot.get("root_link", "WAIST_LINK"),
+        sole_polygons={side: np.asarray(v, dtype=float)
+                       for side, v in (robot.get("sole_polygons") or {}).items()},
+        locked_joints={k: float(v) for k, v in (robot.get("locked_joints") or {}).items()})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -652,7 +729,7 @@ def _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time,
         for side in SIDES:
             if force[side][k, 2] > 0.02 * sim.mass * 9.81:
                 R = _rotation_xyzw(soles[side][k, 3:7])
-                for c in sim.sole_polygon:
+                for c in sim.sole_polygons.get(side, sim.sole_polygon):
                     corners.append((soles[side][k, 0:3] + R @ np.array([c[0], c[1], 0.0]))[0:2])
         if corners and np.all(np.isfinite(control_zmp[i])):
             margins[i] = _signed_margin(control_zmp[i], _hull(np.array(corners)))
@@ -712,7 +789,43 @@ def hold_first_sample(traj: RunTrajectory, duration: float) -> RunTrajectory:
         waist=rep(traj.waist), soles={k: rep(v) for k, v in traj.soles.items()},
         support=["double"] * n, zmp=rep(traj.zmp), zmp_ref=rep(traj.zmp_ref),
         joint_names=traj.joint_names, urdf=traj.urdf, sole_frames=traj.sole_frames,
-        sole_polygon=traj.sole_polygon, root_link=traj.root_link)
+        sole_polygon=traj.sole_polygon, root_link=traj.root_link,
+        sole_polygons=traj.sole_polygons, locked_joints=traj.locked_joints)
+
+
+#: Sole width over stance width of the robot the defaults were fixed on (hrp2like: soles 0.138 m
+#: wide, 0.19 m apart in its stance).
+REFERENCE_SOLE_TO_STANCE = 0.138 / 0.19
+
+
+def robot_scaling(traj: RunTrajectory) -> float:
+    """The robot's factor r = min(1, (w / S) / (w / S)_hrp2like): w the narrowest sole's width,
+    S the distance between the sole frames in the run's start stance.
+
+    Open loop, the stance sole rolls on its contact as the centre of pressure moves and lowers the
+    swing sole S away by the roll times S; the room for the centre of pressure is the sole width.
+    Where w / S is smaller than hrp2like's the defaults let a swing sole touch down early (G1,
+    docs/simulation.md); :func:`settings_for_robot` stiffens contact and servos by r."""
+    polys = [traj.sole_polygons.get(side, traj.sole_polygon) for side in SIDES]
+    w = min(float(np.ptp(np.asarray(P, dtype=float)[:, 1])) for P in polys)
+    S = float(np.hypot(*(traj.soles["left"][0, 0:2] - traj.soles["right"][0, 0:2])))
+    if not (w > 0 and S > 0):
+        return 1.0
+    return min(1.0, (w / S) / REFERENCE_SOLE_TO_STANCE)
+
+
+def settings_for_robot(traj: RunTrajectory,
+                       base: Optional[SimulationSettings] = None) -> SimulationSettings:
+    """``base`` (default :class:`SimulationSettings`) scaled to the run's robot by
+    r = :func:`robot_scaling`: servo gains kp / r, kd / r (servo compliance x r) and contact time
+    constant x r (at least 2 physics steps). r = 1 (no change) on hrp2like and Talos; G1: 0.44."""
+    s = SimulationSettings(**asdict(base)) if base else SimulationSettings()
+    r = robot_scaling(traj) / s.robot_scaling  # never scaled twice
+    s.robot_scaling = s.robot_scaling * r
+    s.kp /= r
+    s.kd /= r
+    s.contact_timeconst = max(s.contact_timeconst * r, 2.0 * s.timestep)
+    return s
 
 
 def simulate_run(run_dir: str, duration: Optional[float] = None, kp: Optional[float] = None,
@@ -720,16 +833,18 @@ def simulate_run(run_dir: str, duration: Optional[float] = None, kp: Optional[fl
                  settings: Optional[SimulationSettings] = None) -> SimulationResult:
     """Builds the model of the run's robot and plays its trajectory.csv open loop.
 
-    ``duration`` [s] cuts the playback short; ``kp`` [N m/rad] and ``kd`` [N m s/rad], when
-    given, replace the servo gains of ``settings`` (default :class:`SimulationSettings`:
-    kp = 1e5, kd = 1e3).
+    ``duration`` [s] cuts the playback short. Without ``settings``, the defaults scaled to the
+    robot (:func:`settings_for_robot`: kp = 1e5, kd = 1e3, contact time constant 5 ms on hrp2like
+    and Talos); ``settings`` given are used as they are. ``kp`` [N m/rad] and ``kd``
+    [N m s/rad], when given, replace the servo gains.
     """
-    settings = SimulationSettings(**asdict(settings)) if settings else SimulationSettings()
+    traj = load_run_trajectory(run_dir)
+    settings = SimulationSettings(**asdict(settings)) if settings else settings_for_robot(traj)
     if kp is not None:
         settings.kp = float(kp)
     if kd is not None:
         settings.kd = float(kd)
-    traj = load_run_trajectory(run_dir)
     sim = build_model(traj.urdf, traj.joint_names, traj.sole_frames, traj.sole_polygon,
-                      traj.root_link, settings)
+                      traj.root_link, settings, sole_polygons=traj.sole_polygons,
+                      locked_joints=traj.locked_joints)
     return simulate_trajectory(sim, traj, duration)

@@ -201,7 +201,8 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     names = list(info["joint_names"])
     ss = SimulationSettings(**asdict(settings.simulation))
     sim = build_model(info["urdf"], names, dict(info["sole_frames"]), info["sole_polygon"],
-                      info.get("root_link", "WAIST_LINK"), ss)
+                      info.get("root_link", "WAIST_LINK"), ss, sole_polygons=info.get("sole_polygons"),
+                      locked_joints=info.get("locked_joints"))
     m = sim.model
     d = mujoco.MjData(m)
     dt = sc.control_period

@@ -6,6 +6,7 @@ and the URDF named in report.json, not from the generator's own numbers.
 import csv
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -24,6 +25,12 @@ EXPECTED_FAILURE = {"deeply_cross_legged_conventional"}
 BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional"}
 # baselines whose feet collide by design (check_run.py --expect-collision)
 COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional"}
+# Open-loop playback in MuJoCo (issue 12 item 4: every shipped robot stays up on its walks): by
+# default the walks of the robots beyond hrp2like that test_simulate.py does not play already
+# (hrp2like: a two-step walk there; Talos straight walking there); LEGMOTION_LONG=1 plays every
+# completed walk (docs/experiments.md lists the last result of each).
+OPEN_LOOP = {"g1_straight_walking", "g1_cross_legged", "talos_cross_legged"}
+LONG = os.environ.get("LEGMOTION_LONG") == "1"
 
 
 @pytest.fixture(scope="module")
@@ -240,3 +247,35 @@ def test_independent_checker_agrees(runs, name):
     assert (proc.returncode == 0) == res.success, proc.stdout + proc.stderr
     if name not in EXPECTED_FAILURE:
         assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("name", [p.stem for p in SCENARIOS
+                                  if p.stem not in BASELINES and (LONG or p.stem in OPEN_LOOP)])
+def test_shipped_walk_stays_up_open_loop(runs, name):
+    """Played open loop on stiff servos (legmotion simulate, default settings scaled to the robot):
+    measured max tilt 0.09 deg (G1 straight), 0.07 deg (G1 cross-legged), 0.20 deg (Talos
+    cross-legged), stance slip at most 2.1 mm; before the locked joints were held and G1's settings
+    scaled, G1 straight walking fell at 1.69 s."""
+    pytest.importorskip("mujoco")
+    from legmotion.simulate import simulate_run
+
+    res = simulate_run(str(runs[name][1]))
+    assert res.stayed_up, res.summary()
+    assert res.metrics["max_tilt_deg"] < 1.0, res.summary()
+    assert res.metrics["max_slip"] < 0.01, res.summary()
+
+
+def test_g1_stands_still_in_half_sitting(runs):
+    """G1's 17 locked joints (waist, arms) hold in the simulation: standing 2 s in the walk's first
+    posture (before they were held, the arms and torso swung free and G1 fell at 1.47 s)."""
+    pytest.importorskip("mujoco")
+    from legmotion.simulate import (build_model, hold_first_sample, load_run_trajectory, settings_for_robot,
+                                    simulate_trajectory)
+
+    traj = load_run_trajectory(str(runs["g1_straight_walking"][1]))
+    assert len(traj.locked_joints) == 17
+    sim = build_model(traj.urdf, traj.joint_names, traj.sole_frames, traj.sole_polygon, traj.root_link,
+                      settings_for_robot(traj), sole_polygons=traj.sole_polygons, locked_joints=traj.locked_joints)
+    assert sim.model.njnt == 13
+    res = simulate_trajectory(sim, hold_first_sample(traj, 2.0))
+    assert res.stayed_up and res.metrics["max_tilt_deg"] < 0.1 and res.metrics["max_slip"] < 1e-3

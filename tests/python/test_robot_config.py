@@ -615,3 +615,32 @@ def test_the_g1_example_walks_and_passes_the_checker(tmp_path):
     p = subprocess.run([sys.executable, str(CHECK_RUN), str(out), "--scenario", str(sc)],
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+# ---- robot check on the bundled hrp2like (issues 12/15): facts from the robot facts spec
+
+def test_beyond_sole_needs_a_reason(tmp_path):
+    doc = hrp2like_doc()
+    doc["collision_spheres"][3]["beyond_sole"] = "  "
+    expect_error(write(tmp_path, doc), "collision_spheres[3].beyond_sole")
+
+
+def test_check_reports_spec_fixed_foot_spheres_as_documented_warnings(tmp_path):
+    """hrp2like's foot spheres are the ones shared/spec/hrp2like-model.md fixes; seen from above
+    they reach 28 mm behind the heel and 15 mm ahead of the toe. The config says why
+    (`beyond_sole`), so `robot check` warns with that reason; the same spheres without it fail."""
+    from legmotion.robot_check import check_robot
+
+    res = check_robot("hrp2like", str(tmp_path / "ok"), walks=False, draw=False)
+    assert res.passed, res.failures
+    documented = [w for w in res.warnings if "documented in the config" in w]
+    assert len(documented) == 4 and any("r_foot_heel reaches 28.0 mm" in w for w in documented)
+    assert all("hrp2like-model.md" in w for w in documented)
+    # the whole-body COM of the half-sitting, with the waist link's 41.6 kg: 0.81 m (spec, README)
+    assert res.facts["half_sitting"]["com_height"] == pytest.approx(0.81, abs=1e-3)
+    doc = hrp2like_doc()
+    for s in doc["collision_spheres"]:
+        s.pop("beyond_sole", None)
+    bad = check_robot(str(write(tmp_path, doc)), str(tmp_path / "bad"), walks=False, draw=False)
+    assert not bad.passed
+    assert sum("sticks out of the" in f for f in bad.failures) == 4

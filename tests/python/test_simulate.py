@@ -186,3 +186,103 @@ def test_mesh_uris_of_every_kind_resolve(tmp_path):
     assert resolve_mesh_uri("m/foot.stl", tmp_path) == str(tmp_path / "m" / "foot.stl")
     assert resolve_mesh_uri("file://m/foot.stl", tmp_path) == str(tmp_path / "m" / "foot.stl")
     assert resolve_mesh_uri("package://nowhere/x.stl", tmp_path) == "package://nowhere/x.stl"
+
+
+# ---- the model of any robot (issue 12 item 4): locked joints hold, each foot its own outline
+
+def _traj_stub(polygons, stance):
+    """The parts of a RunTrajectory robot_scaling reads: the soles' polygons and start stance."""
+    from legmotion.simulate import RunTrajectory
+
+    pose = lambda y: np.array([[0.0, y, 0.0, 0.0, 0.0, 0.0, 1.0]])  # noqa: E731
+    z = np.zeros((1, 2))
+    return RunTrajectory(t=np.zeros(1), q=np.zeros((1, 12)), qdot=np.zeros((1, 12)), waist=pose(0.0),
+                         soles={"left": pose(stance / 2), "right": pose(-stance / 2)}, support=["double"],
+                         zmp=z, zmp_ref=z, joint_names=[], urdf="", sole_frames={},
+                         sole_polygon=np.asarray(polygons["left"]), root_link="",
+                         sole_polygons={k: np.asarray(v) for k, v in polygons.items()})
+
+
+def test_locked_joints_hold_their_config_values():
+    """Every non-leg joint is removed from the MuJoCo model with its link turned to the config's
+    locked value: Talos's 20 arm, torso, head and gripper joints (before, they swung free) sit
+    where the generator's model (Pinocchio) puts them."""
+    import pinocchio as pin
+
+    from legmotion.robot_config import load_robot_config
+    from legmotion.simulate import initial_state
+
+    cfg, info = load_robot_config("talos")
+    sim = build_model(info["urdf"], info["joint_names"], info["sole_frames"], info["sole_polygon"],
+                      info["root_link"], sole_polygons=info["sole_polygons"], locked_joints=info["locked_joints"])
+    m = sim.model
+    assert m.njnt == 13 and m.nu == 12  # the free flyer and the 12 leg joints, nothing else
+    d = mujoco.MjData(m)
+    initial_state(sim, d, np.array([0, 0, 1.0, 0, 0, 0, 1.0]), np.asarray(cfg.half_sitting))
+    model = pin.buildModelFromUrdf(info["urdf"], pin.JointModelFreeFlyer())
+    data = model.createData()
+    q = pin.neutral(model)
+    q[2] = 1.0
+    for n, v in list(info["locked_joints"].items()) + list(zip(info["joint_names"], cfg.half_sitting)):
+        q[model.joints[model.getJointId(n)].idx_q] = v
+    pin.framesForwardKinematics(model, data, q)
+    assert abs(info["locked_joints"]["arm_left_4_joint"]) > 0.5  # a bent elbow: a real test
+    for link in ("arm_left_7_link", "arm_right_4_link", "head_2_link", "torso_2_link"):
+        b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link)
+        T = data.oMf[model.getFrameId(link)]
+        np.testing.assert_allclose(d.xpos[b], T.translation, atol=1e-9)
+        np.testing.assert_allclose(d.xmat[b].reshape(3, 3), T.rotation, atol=1e-9)
+
+
+def test_each_foot_collides_through_its_own_outline():
+    """G1's rounded soles (12-vertex outlines, one per foot) become extruded meshes whose bottom
+    face is the foot's own outline; hrp2like's rectangle stays a box of the sole's size."""
+    from legmotion.robot_config import load_robot_config
+
+    _, info = load_robot_config("g1")
+    sim = build_model(info["urdf"], info["joint_names"], info["sole_frames"], info["sole_polygon"],
+                      info["root_link"], sole_polygons=info["sole_polygons"], locked_joints=info["locked_joints"])
+    m = sim.model
+    for side in ("left", "right"):
+        g = sim.foot_geoms[side]
+        assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+        mid = m.geom_dataid[g]
+        V = m.mesh_vert[m.mesh_vertadr[mid]:m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
+        # mesh vertices are stored about the mesh's own frame: back to the sole frame
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, m.geom_quat[g])
+        W = V @ R.reshape(3, 3).T + m.geom_pos[g]
+        bottom = W[np.abs(W[:, 2]) < 1e-6][:, :2]  # MuJoCo keeps mesh vertices in float32
+        P = np.asarray(info["sole_polygons"][side])
+        assert len(bottom) == len(P)
+        for p in P:
+            assert np.min(np.linalg.norm(bottom - p, axis=1)) < 1e-6
+        np.testing.assert_allclose(np.asarray(sim.sole_polygons[side]), P)
+    inter = np.asarray(info["sole_polygon"])  # the intersection of both feet: not what a foot stands on
+    assert inter.shape != np.asarray(info["sole_polygons"]["left"]).shape
+
+
+def test_hrp2like_feet_stay_boxes(sim):
+    for side in ("left", "right"):
+        g = sim.foot_geoms[side]
+        assert sim.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+        np.testing.assert_allclose(sim.model.geom_size[g][:2], [0.217 / 2, 0.138 / 2], atol=1e-12)
+
+
+def test_settings_are_scaled_only_for_soles_narrow_for_their_stance():
+    from legmotion.simulate import REFERENCE_SOLE_TO_STANCE, robot_scaling, settings_for_robot
+
+    hrp2 = {"left": [[0.14, 0.069], [-0.077, 0.069], [-0.077, -0.069], [0.14, -0.069]]}
+    hrp2["right"] = hrp2["left"]
+    assert robot_scaling(_traj_stub(hrp2, 0.19)) == pytest.approx(1.0)
+    assert robot_scaling(_traj_stub(hrp2, 0.15)) == 1.0  # wider soles for the stance: never softer
+    s = settings_for_robot(_traj_stub(hrp2, 0.19))
+    assert (s.kp, s.kd, s.contact_timeconst, s.robot_scaling) == pytest.approx((1e5, 1e3, 0.005, 1.0))
+    narrow = {k: [[x, 0.5 * y] for x, y in v] for k, v in hrp2.items()}  # half as wide
+    r = robot_scaling(_traj_stub(narrow, 0.19))
+    assert r == pytest.approx(0.5) and r == pytest.approx((0.069 / 0.19) / REFERENCE_SOLE_TO_STANCE)
+    s = settings_for_robot(_traj_stub(narrow, 0.19))
+    assert (s.kp, s.kd, s.contact_timeconst, s.robot_scaling) == pytest.approx((2e5, 2e3, 0.0025, 0.5))
+    assert settings_for_robot(_traj_stub(narrow, 0.19), s).kp == pytest.approx(2e5)  # not twice
+    tiny = {k: [[x, 0.1 * y] for x, y in v] for k, v in hrp2.items()}
+    assert settings_for_robot(_traj_stub(tiny, 0.19)).contact_timeconst == pytest.approx(0.002)  # 2 steps

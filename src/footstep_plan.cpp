@@ -85,6 +85,36 @@ void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
   steps_[i].pose = pose;
 }
 
+void FootstepPlan::set_timing(std::size_t i, double single_support, double double_support) {
+  // May run every cycle (a stepper re-timing its step): no string is built unless it fails.
+  if (i >= steps_.size() || !(std::isfinite(single_support) && single_support > 0.0) ||
+      !(std::isfinite(double_support) && double_support > 0.0)) {
+    const std::string f = "footsteps[" + std::to_string(i) + "]";
+    if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
+    require_positive(single_support, f + ".single_support");
+    require_positive(double_support, f + ".double_support");
+  }
+  StepTiming timing;
+  timing.single_support = round(single_support);
+  timing.double_support = round(double_support);
+  timing_[i] = timing;
+  steps_[i].single_support = timing.single_support.used;
+  steps_[i].double_support = timing.double_support.used;
+  // Recompute the timeline from step i on, exactly as push_back built it.
+  long k = dt_ > 0.0 ? std::lround(starts_[i] / dt_) : 0;
+  double t = starts_[i];
+  for (std::size_t j = i; j < steps_.size(); ++j) {
+    if (j > i) {
+      t = landings_[j - 1] + steps_[j - 1].double_support;
+      starts_[j] = at_period(k, t);
+    }
+    k += timing_[j].single_support.periods;
+    landings_[j] = at_period(k, starts_[j] + steps_[j].single_support);
+    k += timing_[j].double_support.periods;
+  }
+  if (dt_ > 0.0) end_period_ = k;
+}
+
 double FootstepPlan::end_time() const {
   if (dt_ > 0.0) return at_period(end_period_ + final_.periods, 0.0);
   if (steps_.empty()) return initial_.used + final_.used;

@@ -79,6 +79,8 @@ void GeneratorSettings::validate() const {
     throw InvalidArgument("com_feedback", "must be between 0 and 2");
   if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)
     throw InvalidArgument("reach_speed_limit", "must be positive");
+  if (!std::isfinite(min_remaining_swing) || min_remaining_swing < 0.0 || min_remaining_swing > 10.0)
+    throw InvalidArgument("min_remaining_swing", "must be between 0 and 10 s");
   if (!std::isfinite(reach_deadband) || reach_deadband < 0.0)
     throw InvalidArgument("reach_deadband", "must be non-negative");
   if (interaction_distance <= safety_distance)
@@ -91,6 +93,7 @@ const char* to_string(ChangeStatus s) {
     case ChangeStatus::Applied: return "applied";
     case ChangeStatus::Frozen: return "frozen";
     case ChangeStatus::AlreadyLanded: return "already_landed";
+    case ChangeStatus::TooShort: return "too_short";
   }
   return "unknown";
 }
@@ -308,6 +311,7 @@ void PatternGenerator::add_footstep(const Footstep& step) {
   r.side = step.side;
   r.given = step.pose;
   r.realized = step.pose;
+  r.landing_time = I.plan.landing_time(I.plan.size() - 1);
   footprints_.push_back(r);
   refresh_overlap(I.plan.size() - 1);
   I.cog->notify_plan_changed();
@@ -357,6 +361,46 @@ ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landi
   I.cog->notify_plan_changed();
   out_.footprints_changed = true;
   return ChangeStatus::Applied;
+}
+
+ChangeStatus PatternGenerator::change_timing(std::size_t i, double single_support, double double_support) {
+  Impl& I = *impl_;
+  if (i >= I.plan.size()) throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "no such footstep");
+  if (!(std::isfinite(single_support) && single_support > 0.0))
+    throw InvalidArgument("footsteps[" + std::to_string(i) + "].single_support", "must be a positive finite number");
+  if (!(std::isfinite(double_support) && double_support > 0.0))
+    throw InvalidArgument("footsteps[" + std::to_string(i) + "].double_support", "must be a positive finite number");
+  if (single_support > 3600.0 || double_support > 3600.0)
+    throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "durations of at most one hour");
+  if (static_cast<int>(i) < I.landed) return ChangeStatus::AlreadyLanded;
+  const bool is_swinging = static_cast<int>(i) == I.swinging;
+  if (is_swinging) {
+    if (I.swing.frozen()) return ChangeStatus::Frozen;
+    // The swing and the plan round the same way: whole periods from the swing's start.
+    if (!I.swing.set_duration(single_support, settings_.min_remaining_swing)) return ChangeStatus::TooShort;
+  }
+  I.plan.set_timing(i, single_support, double_support);
+  for (std::size_t j = i; j < I.plan.size(); ++j) footprints_[j].landing_time = I.plan.landing_time(j);
+  I.cog->notify_plan_changed();
+  if (I.checks) I.checks->reserve(static_cast<std::size_t>(std::ceil(I.plan.end_time() / I.dt)) + 16);
+  out_.footprints_changed = true;
+  return ChangeStatus::Applied;
+}
+
+ChangeStatus PatternGenerator::change_remaining_swing(double remaining) {
+  Impl& I = *impl_;
+  if (I.swinging < 0 || !I.swing.active() || I.swing.finished())
+    throw InvalidArgument("remaining", "no step is swinging");
+  if (!(std::isfinite(remaining) && remaining > 0.0))
+    throw InvalidArgument("remaining", "must be a positive finite number");
+  const std::size_t i = static_cast<std::size_t>(I.swinging);
+  const double elapsed = I.time() - I.plan.step_start(i);
+  return change_timing(i, elapsed + remaining, I.plan[i].double_support);
+}
+
+void PatternGenerator::shift_reference_toward(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+                                              double time_constant) {
+  impl_->cog->shift_toward(com, com_velocity, time_constant);
 }
 
 void PatternGenerator::enable_corrections(const CommandSettings& settings) {

@@ -76,6 +76,13 @@ class FootstepPlan {
   /// Replaces the requested landing pose of step i.
   void set_landing(std::size_t i, const Pose2& pose);
 
+  /// Re-times step i during a walk: its single and double support become the given durations
+  /// (rounded as in push_back; requested vs used in timing(i)); its start stays where it is and
+  /// every later step moves by the difference, keeping its own durations. Allocation-free.
+  /// The caller decides whether the change is still possible (PatternGenerator::change_timing);
+  /// this only validates the numbers and throws InvalidArgument naming the field.
+  void set_timing(std::size_t i, double single_support, double double_support);
+
   std::size_t size() const { return steps_.size(); }
   bool empty() const { return steps_.empty(); }
   const Footstep& operator[](std::size_t i) const { return steps_[i]; }

@@ -55,6 +55,9 @@ struct GeneratorSettings {
   WaistYawRelaxation waist_yaw_relaxation = WaistYawRelaxation::WhenInfeasible;
   double waist_yaw_weight = 1e5;
   double freeze_window_ratio = 0.25;
+  /// change_timing() of the swinging step leaves at least the (new) freeze window plus this
+  /// much of the swing [s] (docs/pipeline.md, "Step timing during a walk").
+  double min_remaining_swing = 0.05;
   /// Eq. (10)-(11) move the landing by the part of |e| above this dead band [m/s]: the optimum
   /// of Eq. (7) trades a small e against joint speed even when the landing is reachable, and
   /// that part must not creep into the footprints (docs/pipeline.md).
@@ -78,6 +81,7 @@ enum class ChangeStatus {
   Applied,        ///< followed (possibly moved by landing modification A)
   Frozen,         ///< the step is in the final window of its swing: reported, not followed
   AlreadyLanded,  ///< the step's swing has ended
+  TooShort,       ///< a re-timing that would leave the swing less than its final approach
 };
 const char* to_string(ChangeStatus s);
 
@@ -90,6 +94,7 @@ struct RealizedFootstep {
   bool by_overlap = false;  ///< moved by the minimum translation, Sec. V-A
   bool by_reach = false;    ///< moved by the relaxation feedback, Eq. (10)-(11)
   bool landed = false;
+  double landing_time = 0.0;  ///< touch-down time [s] as planned now (change_timing moves it)
 };
 
 /// Time spent in each stage of one cycle [us].
@@ -147,6 +152,25 @@ class PatternGenerator {
   void add_footstep(const Footstep& step);
   /// Replaces the requested landing pose of step i.
   ChangeStatus change_footstep(std::size_t i, const Pose2& landing);
+  /// Re-times step i during the walk (step timing for a stepper or a planner): its single and
+  /// double support become the given durations [s] (rounded to whole periods); later steps keep
+  /// their durations and move by the difference. The COG generator's preview, the swing
+  /// trajectory (time to go, t_offset, freeze window) and the footprint report follow at once.
+  /// For the swinging step, single_support is its whole single support (elapsed + remaining):
+  /// refused as Frozen inside the freeze window, as TooShort when the new time to touch-down would
+  /// be shorter than the new freeze window plus min_remaining_swing. AlreadyLanded for a landed
+  /// step (the double support in progress cannot change). Non-finite or non-positive durations
+  /// throw InvalidArgument naming the field. Allocation-free when applied.
+  ChangeStatus change_timing(std::size_t i, double single_support, double double_support);
+  /// The swinging step's remaining single support becomes `remaining` [s] (change_timing on it,
+  /// its double support unchanged). Throws InvalidArgument("remaining") when no step swings.
+  ChangeStatus change_remaining_swing(double remaining);
+  /// Reference shift for a controller that needs the plan to follow a disturbance (unused by
+  /// default): at the next step() the COG generator's state moves toward this measured COM
+  /// position and velocity (horizontal, world) with time constant >= 0.5 s
+  /// (CogGenerator::shift_toward); call it every cycle with the measured state.
+  void shift_reference_toward(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+                              double time_constant);
 
   /// Runs one control cycle and returns its output (the state at time() after the cycle).
   const CycleOutput& step();

@@ -105,6 +105,8 @@ void expose_cog_generator(nb::module_& m) {
            nb::arg("initial_waist_yaw"), nb::keep_alive<1, 2>())
       .def("notify_plan_changed", &CogGenerator::notify_plan_changed)
       .def("update", &CogGenerator::update)
+      .def("shift_toward", &CogGenerator::shift_toward, nb::arg("com"), nb::arg("com_velocity"),
+           nb::arg("time_constant"))
       .def("time", &CogGenerator::time)
       .def("cycle", &CogGenerator::cycle)
       .def("state", &CogGenerator::state, nb::rv_policy::copy)

@@ -35,6 +35,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("waist_yaw_weight", &GeneratorSettings::waist_yaw_weight)
 
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
+      .def_rw("min_remaining_swing", &GeneratorSettings::min_remaining_swing)
       .def_rw("checks", &GeneratorSettings::checks)
       .def_rw("check_limits", &GeneratorSettings::check_limits)
       .def("validate", &GeneratorSettings::validate);
@@ -42,7 +43,8 @@ void expose_pattern_generator(nb::module_& m) {
   nb::enum_<ChangeStatus>(m, "ChangeStatus")
       .value("Applied", ChangeStatus::Applied)
       .value("Frozen", ChangeStatus::Frozen)
-      .value("AlreadyLanded", ChangeStatus::AlreadyLanded);
+      .value("AlreadyLanded", ChangeStatus::AlreadyLanded)
+      .value("TooShort", ChangeStatus::TooShort);
 
   nb::class_<RealizedFootstep>(m, "RealizedFootstep")
       .def(readable_repr())
@@ -52,7 +54,8 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("realized", &RealizedFootstep::realized)
       .def_ro("by_overlap", &RealizedFootstep::by_overlap)
       .def_ro("by_reach", &RealizedFootstep::by_reach)
-      .def_ro("landed", &RealizedFootstep::landed);
+      .def_ro("landed", &RealizedFootstep::landed)
+      .def_ro("landing_time", &RealizedFootstep::landing_time);
 
   nb::class_<StageTimes>(m, "StageTimes")
       .def(readable_repr())
@@ -99,6 +102,11 @@ void expose_pattern_generator(nb::module_& m) {
            nb::arg("max_footsteps") = 4096)
       .def("add_footstep", &PatternGenerator::add_footstep, nb::arg("step"))
       .def("change_footstep", &PatternGenerator::change_footstep, nb::arg("index"), nb::arg("landing"))
+      .def("change_timing", &PatternGenerator::change_timing, nb::arg("index"), nb::arg("single_support"),
+           nb::arg("double_support"))
+      .def("change_remaining_swing", &PatternGenerator::change_remaining_swing, nb::arg("remaining"))
+      .def("shift_reference_toward", &PatternGenerator::shift_reference_toward, nb::arg("com"),
+           nb::arg("com_velocity"), nb::arg("time_constant"))
       .def("step", &PatternGenerator::step, nb::rv_policy::reference_internal)
       .def("output", &PatternGenerator::output, nb::rv_policy::reference_internal)
       .def("finished", &PatternGenerator::finished)

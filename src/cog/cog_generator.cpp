@@ -52,8 +52,28 @@ void CogGenerator::notify_plan_changed() {
   refresh_outputs();
 }
 
+void CogGenerator::shift_toward(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+                                double time_constant) {
+  if (!(std::isfinite(time_constant) && time_constant >= 0.5 && time_constant <= 1e6))
+    throw InvalidArgument("time_constant", "must be between 0.5 s and 1e6 s");
+  if (!com.allFinite()) throw InvalidArgument("com", "must be finite");
+  if (!com_velocity.allFinite()) throw InvalidArgument("com_velocity", "must be finite");
+  shift_com_ = com;
+  shift_velocity_ = com_velocity;
+  shift_gain_ = 1.0 - std::exp(-settings_.control_period / time_constant);
+  shift_pending_ = true;
+}
+
 void CogGenerator::update() {
   const int n = preview_.preview_length();
+  if (shift_pending_) {
+    PreviewControl::AxesState delta = PreviewControl::AxesState::Zero();
+    const PreviewControl::AxesState& x = preview_.state();
+    delta.row(0) = shift_gain_ * (shift_com_.transpose() - x.row(0));
+    delta.row(1) = shift_gain_ * (shift_velocity_.transpose() - x.row(1));
+    preview_.shift_state(delta);
+    shift_pending_ = false;
+  }
   update_yaw();
   preview_.update(zmp_.at(sample_time(cycle_ + 1 + n)));
   ++cycle_;

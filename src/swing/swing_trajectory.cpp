@@ -64,6 +64,7 @@ void SwingTrajectory::start(Side swing_side, const Pose2& support, const Pose2& 
   freeze_ = std::max(offset_,
                      static_cast<int>(std::lround(settings_.freeze_window_ratio * duration / dt)));
   active_ = true;
+  retimed_ = false;
 
   x_ = HoffArbibState{start.x, 0.0, 0.0};
   y_ = HoffArbibState{start.y, 0.0, 0.0};
@@ -99,6 +100,48 @@ bool SwingTrajectory::correct_landing(const Pose2& landing) {
   return true;
 }
 
+bool SwingTrajectory::set_duration(double duration, double min_remaining) {
+  if (!active_ || frozen() || !std::isfinite(duration) || !std::isfinite(min_remaining)) return false;
+  const double dt = settings_.control_period;
+  const int total = std::max(1, static_cast<int>(std::lround(duration / dt)));
+  const int offset = std::max(1, static_cast<int>(std::lround(settings_.t_offset_ratio * total)));
+  const int freeze = std::max(offset, static_cast<int>(std::lround(settings_.freeze_window_ratio * total)));
+  const int min_left = freeze + std::max(1, static_cast<int>(std::ceil(min_remaining / dt - 1e-9)));
+  if (total - done_ < min_left) return false;
+  if (total == total_) return true;
+  // The phase warp: quintic from (s0, r0, a0) now to (1, (1 - s0) / T, 0) at the new touch-down.
+  double s0, r0, a0;
+  phase_rates(s0, r0, a0);
+  const double T = (total - done_) * dt;
+  const double r1 = (1.0 - s0) / T;
+  const double e = 1.0 - s0;
+  // x(t) = s0 + r0 t + a0 t^2/2 + c3 t^3 + c4 t^4 + c5 t^5 with x(T) = 1, x'(T) = r1, x''(T) = 0:
+  const double c3 = (20.0 * e - (8.0 * r1 + 12.0 * r0) * T - 3.0 * a0 * T * T) / (2.0 * T * T * T);
+  const double c4 = (-30.0 * e + (14.0 * r1 + 16.0 * r0) * T + 3.0 * a0 * T * T) / (2.0 * T * T * T * T);
+  const double c5 = (12.0 * e - 6.0 * (r1 + r0) * T - a0 * T * T) / (2.0 * T * T * T * T * T);
+  warp_[0] = s0; warp_[1] = r0; warp_[2] = 0.5 * a0; warp_[3] = c3; warp_[4] = c4; warp_[5] = c5;
+  warp_start_ = done_;
+  retimed_ = true;
+  total_ = total;
+  offset_ = offset;
+  freeze_ = freeze;
+  return true;
+}
+
+void SwingTrajectory::phase_rates(double& s, double& ds, double& dds) const {
+  if (!retimed_) {
+    s = static_cast<double>(done_) / static_cast<double>(total_);
+    ds = 1.0 / (total_ * settings_.control_period);
+    dds = 0.0;
+    return;
+  }
+  const double t = (done_ - warp_start_) * settings_.control_period;
+  const double* c = warp_;
+  s = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+  ds = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+  dds = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+}
+
 bool SwingTrajectory::frozen() const { return !active_ || total_ - done_ <= freeze_; }
 
 double SwingTrajectory::remaining() const {
@@ -106,7 +149,11 @@ double SwingTrajectory::remaining() const {
 }
 
 double SwingTrajectory::phase() const {
-  return active_ ? static_cast<double>(done_) / static_cast<double>(total_) : 0.0;
+  if (!active_) return 0.0;
+  if (!retimed_ || done_ >= total_) return static_cast<double>(done_) / static_cast<double>(total_);
+  double s, ds, dds;
+  phase_rates(s, ds, dds);
+  return std::min(1.0, std::max(0.0, s));
 }
 
 void SwingTrajectory::plan_paths() {
@@ -155,15 +202,18 @@ const SwingReference& SwingTrajectory::update() {
   hoff_arbib_step(t_remain, yaw_goal_, dt, yaw_);
   ++done_;
 
-  // z = 64 h s^3 (1 - s)^3 and its time derivatives (ds/dt = 1 / duration).
-  const double s = static_cast<double>(done_) / static_cast<double>(total_);
+  // z = 64 h s^3 (1 - s)^3 and its time derivatives (s = elapsed / duration, or the warp of a
+  // re-timed swing: z' = f'(s) s', z'' = f''(s) s'^2 + f'(s) s'').
+  double s, rate, srate;
+  phase_rates(s, rate, srate);
+  if (done_ >= total_) s = 1.0;
   const double u = 1.0 - s;
   const double h = step_height_;
-  const double rate = 1.0 / (total_ * dt);
   const double z = 64.0 * h * s * s * s * u * u * u;
-  const double dz = 192.0 * h * s * s * u * u * (1.0 - 2.0 * s) * rate;
+  const double df = 192.0 * h * s * s * u * u * (1.0 - 2.0 * s);
+  const double dz = df * rate;
   const double ddz =
-      384.0 * h * s * u * ((1.0 - 2.0 * s) * (1.0 - 2.0 * s) - s * u) * rate * rate;
+      384.0 * h * s * u * ((1.0 - 2.0 * s) * (1.0 - 2.0 * s) - s * u) * rate * rate + df * srate;
 
   reference_.position << x_.x, y_.x, z;
   reference_.velocity << x_.v, y_.v, dz;

@@ -53,6 +53,16 @@ class CogGenerator {
   void notify_plan_changed();
   /// Advances one control period (O(N), allocation-free).
   void update();
+  /// Reference shift (unused unless called): at the next update() the preview-control state
+  /// (c, c') moves toward a measured COM position and velocity (horizontal, world) by the
+  /// first-order law  x <- x + (1 - exp(-dt / tau)) (x_measured - x),  c'' kept; called every
+  /// cycle with the measured state, the generator's COG converges to it with time constant tau
+  /// (>= 0.5 s, throws InvalidArgument("time_constant") otherwise) while the preview controller
+  /// goes on planning from the moved state toward the ZMP reference: no jump in the commanded
+  /// motion (a move of at most 1 % of the error per 5 ms period at tau = 0.5 s), the augmented
+  /// system's increments kept (PreviewControl::shift_state). For controllers that need the plan
+  /// to follow a disturbance (docs/pipeline.md, "Reference shift").
+  void shift_toward(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity, double time_constant);
 
   double time() const { return static_cast<double>(cycle_) * settings_.control_period; }
   long cycle() const { return cycle_; }
@@ -76,6 +86,9 @@ class CogGenerator {
   double com_z_;
   Eigen::Vector3d waist_offset_;  ///< in the waist-yaw frame
   long cycle_ = 0;
+  bool shift_pending_ = false;
+  Eigen::Vector2d shift_com_ = Eigen::Vector2d::Zero(), shift_velocity_ = Eigen::Vector2d::Zero();
+  double shift_gain_ = 0.0;
   double yaw_ = 0.0, yaw_rate_ = 0.0, yaw_acc_ = 0.0;
   CogState state_;
   WaistReference waist_;

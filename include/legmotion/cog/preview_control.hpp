@@ -67,6 +67,14 @@ class PreviewControl {
   Eigen::Vector2d reference(int j) const { return window_.col(slot(j)); }
   void set_reference(int j, const Eigen::Vector2d& p) { window_.col(slot(j)) = p; }
 
+  /// Moves the state of both axes by `delta` (rows c, c', c''), keeping the increment
+  /// x_k - x_{k-1} of the augmented system: the controller then plans on from the moved state,
+  /// its integral of the ZMP error e_k seeing the move (the reference shift of CogGenerator).
+  void shift_state(const AxesState& delta) {
+    state_ += delta;
+    previous_state_ += delta;
+  }
+
   const AxesState& state() const { return state_; }
   /// Model ZMP C x of the current state, per axis.
   Eigen::Vector2d zmp() const { return C_ * state_; }

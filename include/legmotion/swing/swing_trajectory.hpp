@@ -9,7 +9,8 @@
 //   t_remain > t_offset:  target <- Divide(path, dt / (t_remain - t_offset)); HoffArbib(t_offset)
 //   otherwise:            target <- landing;                                HoffArbib(t_remain)
 // Vertical: z = 64 h s^3 (1 - s)^3 with s the single-support phase (zero velocity and
-// acceleration at lift-off and touch-down, peak h at s = 1/2).
+// acceleration at lift-off and touch-down, peak h at s = 1/2); a re-timing (set_duration) warps
+// s(t) by a quintic to the new touch-down.
 // Yaw: minimum-jerk (Algorithm 2, horizon t_remain) from the lift-off yaw to the landing yaw,
 // re-targeted when the landing changes; the goal is the landing yaw + 2 pi k nearest the
 // current yaw (k = 0 unless the turn exceeds pi).
@@ -87,6 +88,21 @@ class SwingTrajectory {
   /// True inside the freeze window, after touch-down and before the first start().
   bool frozen() const;
 
+  /// Re-times the running swing: its whole single support becomes `duration` [s] (rounded to
+  /// whole periods), so touch-down moves to start + duration; t_offset and the freeze window are
+  /// recomputed from the new duration. Refused (false, nothing changed) when no swing runs, inside
+  /// the freeze window, or when the new time to touch-down would not exceed the new freeze window
+  /// by at least `min_remaining` [s] (the final approach keeps its full length). Horizontal and yaw
+  /// pursuits carry on from their state with the new time to go (Algorithm 1-2 are re-planned
+  /// every cycle, so they stay continuous); the vertical keeps its profile z = f(s) and only the
+  /// phase s is re-timed: s(t) becomes the quintic from its current (s, s', s'') to s = 1 at the
+  /// new touch-down with the mean rate (1 - s) / t_remain and s'' = 0, so z, z' and z'' stay
+  /// continuous at the change and touch-down keeps zero velocity and acceleration (f'(1) = f''(1)
+  /// = 0). Without a re-timing s = elapsed / duration, as before.
+  bool set_duration(double duration, double min_remaining = 0.0);
+  /// True once set_duration re-timed the running swing.
+  bool retimed() const { return retimed_; }
+
   /// Advances one control period and returns the reference at the new time. At the last period
   /// of the swing the reference equals the landing pose exactly (on the ground, zero velocity);
   /// afterwards it stays there.
@@ -94,7 +110,7 @@ class SwingTrajectory {
 
   /// Time to touch-down [s].
   double remaining() const;
-  /// Elapsed fraction of the single support, in [0, 1].
+  /// Elapsed fraction of the single support, in [0, 1] (after a re-timing: the warped phase s).
   double phase() const;
   bool active() const { return active_; }
   bool finished() const { return active_ && done_ >= total_; }
@@ -140,6 +156,10 @@ class SwingTrajectory {
   int offset_ = 1;   // t_offset in periods
   int freeze_ = 1;   // freeze window in periods
   bool active_ = false;
+  bool retimed_ = false;  // set_duration changed total_: s(t) is the quintic warp_
+  int warp_start_ = 0;    // period at which warp_ starts
+  double warp_[6] = {0, 0, 0, 0, 0, 0};  // s(t) = sum warp_[k] t^k, t from warp_start_
+  void phase_rates(double& s, double& ds, double& dds) const;  // s, s', s'' at done_
 
   HoffArbibState x_, y_, yaw_;
   double yaw_goal_ = 0.0;

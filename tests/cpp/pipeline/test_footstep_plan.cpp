@@ -86,5 +86,34 @@ TEST(FootstepPlan, WithoutAPeriodDurationsAreKept) {
   EXPECT_THROW(FootstepPlan(Pose2{}, Pose2{}, 1.0, 1.0, -0.005), InvalidArgument);
 }
 
+TEST(FootstepPlan, RetimingMovesTheLaterSteps) {
+  FootstepPlan p(Pose2{0, 0.1, 0}, Pose2{0, -0.1, 0}, 0.5, 0.7, 0.005);
+  for (int i = 0; i < 4; ++i) {
+    Footstep f;
+    f.side = i % 2 == 0 ? Side::Right : Side::Left;
+    f.pose = Pose2{0.2 * (i + 1), f.side == Side::Right ? -0.1 : 0.1, 0};
+    f.single_support = 0.7;
+    f.double_support = 0.1;
+    p.push_back(f);
+  }
+  const double start1 = p.step_start(1), land3 = p.landing_time(3), end = p.end_time();
+  p.set_timing(1, 0.9013, 0.2);  // + 0.2 s single (0.9 s used), + 0.1 s double
+  EXPECT_DOUBLE_EQ(p.step_start(1), start1);
+  EXPECT_DOUBLE_EQ(p.timing(1).single_support.requested, 0.9013);
+  EXPECT_EQ(p.timing(1).single_support.periods, 180);
+  EXPECT_DOUBLE_EQ(p.landing_time(1), 180 * 0.005 + p.step_start(1));
+  EXPECT_NEAR(p.landing_time(3), land3 + 0.3, 1e-12);
+  EXPECT_NEAR(p.end_time(), end + 0.3, 1e-12);
+  // Every boundary stays a whole number of periods.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_NEAR(p.step_start(i) / 0.005, std::round(p.step_start(i) / 0.005), 1e-9);
+    EXPECT_NEAR(p.landing_time(i) / 0.005, std::round(p.landing_time(i) / 0.005), 1e-9);
+  }
+  EXPECT_EQ(p.phase_at(p.landing_time(1) - 0.001).kind, PhaseInfo::Kind::Single);
+  EXPECT_EQ(p.phase_at(p.landing_time(1) + 0.15).kind, PhaseInfo::Kind::Double);
+  EXPECT_THROW(p.set_timing(1, 0.0, 0.1), InvalidArgument);
+  EXPECT_THROW(p.set_timing(9, 0.7, 0.1), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace legmotion

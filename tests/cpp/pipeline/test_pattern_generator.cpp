@@ -90,14 +90,21 @@ TEST(PatternGenerator, CycleDoesNotAllocate) {
   PatternGenerator g = straight_walk(6);
   for (int k = 0; k < 20; ++k) g.step();  // first cycles may size solver workspaces
   long cycles = 0;
+  int retimed = 0;
   testing::ScopedAllocationCount counting;
   while (!g.finished()) {
     if (cycles == 150) g.change_footstep(2, Pose2{0.62, -0.07, 0.1});  // an event mid-walk
+    if (cycles == 160) g.change_timing(4, 0.8, 0.12);                   // a later step re-timed
+    const CycleOutput& o = g.output();
+    if (o.phase.single() && o.phase.step == 3 && o.t - g.plan().step_start(3) > 0.2 - 1e-9 &&
+        o.t - g.plan().step_start(3) < 0.2 + 1e-9)  // the swinging step re-timed mid-swing
+      retimed += g.change_remaining_swing(g.plan().landing_time(3) - o.t + 0.05) == ChangeStatus::Applied;
     g.step();
     ++cycles;
   }
   const testing::AllocationCount c = counting.stop();
   EXPECT_GT(cycles, 1000);
+  EXPECT_EQ(retimed, 1);
   EXPECT_EQ(c.total(), 0) << "allocations over " << cycles << " cycles (" << c.new_calls << " operator new, "
                           << c.malloc_calls << " malloc)";
   EXPECT_TRUE(g.failure().empty()) << g.failure();

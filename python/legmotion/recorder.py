@@ -295,7 +295,8 @@ class RunRecorder:
                     warnings.append(f"footprint {step}: realized differs from given but the generator "
                                     "gave no reason")
             entries.append({"step": step, "side": side_name(fp.side), "given": given,
-                            "realized": realized, "modified_by": reasons, "landed": bool(fp.landed)})
+                            "realized": realized, "modified_by": reasons, "landed": bool(fp.landed),
+                            "landing_time": float(fp.landing_time)})
         return entries, warnings
 
     def _metrics(self, footprints, verdict) -> Dict[str, Any]:

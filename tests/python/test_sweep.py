@@ -252,7 +252,7 @@ def test_a_ray_cluster_of_two_workers_gives_the_same_table(tmp_path, reference):
     script = (f"set -e; ip link set lo up; "
               f"{ray} start --head --num-cpus 2 --port 6379 --disable-usage-stats "
               f"--include-dashboard=false --temp-dir {temp} >/dev/null; "
-              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q || rc=$?; "
+              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q --debug || rc=$?; "
               f"{ray} stop --force >/dev/null 2>&1 || true; exit $rc")
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PATH=bindir + os.pathsep + os.environ["PATH"])
     r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,

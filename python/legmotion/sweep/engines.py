@@ -216,6 +216,26 @@ def _ray_batch(spec, runner: str, indices: List[int]) -> List[Any]:
     return [(i, r.run(i)) for i in indices]
 
 
+def _connect(ray, address: str, log: Callable[[str], None], patience_s: float = 60.0) -> None:
+    """ray.init on the cluster at ``address``, retried for ``patience_s`` while the cluster is not
+    reachable yet (a cluster just started by ``ray start`` on a busy machine may not answer its
+    first connection: measured in the two-worker test cluster at load 5-8)."""
+    deadline = time.monotonic() + patience_s
+    while True:
+        try:
+            ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+            return
+        except ConnectionError as e:
+            try:
+                ray.shutdown()
+            except Exception:  # noqa: BLE001
+                pass
+            if time.monotonic() > deadline:
+                raise
+            log(f"Ray cluster at {address} not reachable yet ({' '.join(str(e).split())[:200]}); retrying")
+            time.sleep(2.0)
+
+
 def run_ray(spec, indices: Sequence[int], on_row: OnRow, address: str = "auto",
             runner: str = DEFAULT_RUNNER, log: Callable[[str], None] = lambda s: None) -> Dict[str, Any]:
     """Runs the points on an existing Ray cluster; returns counters."""
@@ -223,7 +243,7 @@ def run_ray(spec, indices: Sequence[int], on_row: OnRow, address: str = "auto",
     ray = require("ray")
     started_here = not ray.is_initialized()
     if started_here:
-        ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+        _connect(ray, address, log)
     try:
         cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
         task = ray.remote(num_cpus=1, max_retries=0)(_ray_batch)

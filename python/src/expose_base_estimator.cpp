@@ -2,9 +2,11 @@
 #include <nanobind/nanobind.h>
 
 #include "legmotion/control/base_estimator.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
 
 namespace {
 Eigen::Vector4d xyzw(const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()); }
@@ -12,7 +14,7 @@ Eigen::Vector4d xyzw(const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.x()
 
 void expose_base_estimator(nb::module_& m) {
   nb::class_<BaseEstimatorSettings>(m, "BaseEstimatorSettings", "Complementary filter gains.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("tilt_gain", &BaseEstimatorSettings::tilt_gain, "k_P [1/s]")
       .def_rw("bias_gain", &BaseEstimatorSettings::bias_gain, "k_I [1/s^2]")
       .def_rw("gravity", &BaseEstimatorSettings::gravity)

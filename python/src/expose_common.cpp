@@ -71,11 +71,33 @@ nb::str fields_repr(nb::handle self) {
 }
 
 void set_fields(nb::handle type, nb::handle target, const nb::kwargs& kwargs) {
+  const std::string type_name = nb::cast<std::string>(type.attr("__name__"));
   for (auto [name, value] : kwargs) {
+    const std::string field = nb::cast<std::string>(name);
     if (!is_field(type, name))
-      throw nb::type_error((nb::cast<std::string>(type.attr("__name__")) + "() got an unexpected keyword '" +
-                            nb::cast<std::string>(name) + "' (not a field)").c_str());
-    nb::setattr(target, name, value);
+      throw nb::type_error((type_name + "() got an unexpected keyword '" + field + "' (not a field)").c_str());
+    nb::object current = nb::getattr(target, name);
+    nb::object given = nb::borrow(value);
+    // An array field (Eigen) takes any sequence numpy reads as one of its shape: center=[0, 0, 0.1].
+    const bool array = nb::hasattr(current, "shape") && nb::hasattr(current, "dtype");
+    if (array && !nb::hasattr(value, "shape")) {
+      try {
+        given = nb::module_::import_("numpy").attr("asarray")(value, current.attr("dtype"));
+      } catch (const nb::python_error&) {
+        given = nb::borrow(value);
+      }
+    }
+    try {
+      nb::setattr(target, name, given);
+    } catch (const nb::python_error& e) {
+      if (!e.matches(PyExc_TypeError)) throw;
+      // One line naming the keyword and what it takes, not nanobind's list of overloads.
+      std::string expected = nb::cast<std::string>(current.type().attr("__name__"));
+      if (array) expected += " of shape " + nb::cast<std::string>(nb::repr(current.attr("shape")));
+      std::string got = nb::cast<std::string>(nb::repr(value));
+      if (got.size() > 60) got = got.substr(0, 57) + "...";
+      throw nb::type_error((type_name + "(): " + field + " must be " + expected + ", got " + got).c_str());
+    }
   }
 }
 

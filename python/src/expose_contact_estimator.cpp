@@ -3,19 +3,23 @@
 #include <nanobind/stl/pair.h>
 
 #include "legmotion/control/contact_estimator.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
+using legmotion_python::keyword_fields;
 
 void expose_contact_estimator(nb::module_& m) {
   nb::class_<ContactSettings>(m, "ContactSettings", "F/T sensor placement and contact thresholds.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("sensor_in_sole", &ContactSettings::sensor_in_sole, "[m] F/T origin in the sole frame")
       .def_rw("touchdown_force", &ContactSettings::touchdown_force, "[N]")
       .def_rw("liftoff_force", &ContactSettings::liftoff_force, "[N]")
       .def("validate", &ContactSettings::validate);
 
   nb::class_<ContactEstimate>(m, "ContactEstimate", "Per foot [0] left, [1] right.")
+      .def(readable_repr())
       .def_prop_ro("contact", [](const ContactEstimate& e) { return std::make_pair(e.contact[0], e.contact[1]); })
       .def_prop_ro("touchdown", [](const ContactEstimate& e) { return std::make_pair(e.touchdown[0], e.touchdown[1]); })
       .def_prop_ro("liftoff", [](const ContactEstimate& e) { return std::make_pair(e.liftoff[0], e.liftoff[1]); })

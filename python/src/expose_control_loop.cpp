@@ -3,19 +3,23 @@
 
 #include "legmotion/control/control_loop.hpp"
 #include "legmotion/pattern_generator.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
+using legmotion_python::keyword_fields;
 
 void expose_control_loop(nb::module_& m) {
   nb::class_<ControlLoopSettings>(m, "ControlLoopSettings")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("base", &ControlLoopSettings::base)
       .def_rw("contact", &ControlLoopSettings::contact)
       .def_rw("command", &ControlLoopSettings::command)
       .def("validate", &ControlLoopSettings::validate);
 
   nb::class_<ControlLoopTimes>(m, "ControlLoopTimes", "[us]")
+      .def(readable_repr())
       .def_ro("estimation", &ControlLoopTimes::estimation)
       .def_ro("controller", &ControlLoopTimes::controller)
       .def_ro("generator", &ControlLoopTimes::generator)

@@ -5,9 +5,11 @@
 
 #include "legmotion/control/controller.hpp"
 #include "legmotion/pattern_generator.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
 
 namespace {
 // A controller written in Python: subclass legmotion.Controller and define compute(input, out).
@@ -26,6 +28,7 @@ struct PyController : Controller {
 
 void expose_controller(nb::module_& m) {
   nb::class_<StateEstimate>(m, "StateEstimate", "The state estimated from one cycle's readings.")
+      .def(readable_repr())
       .def_ro("t", &StateEstimate::t)
       .def_prop_ro("base_orientation", [](const StateEstimate& s) {
         return Eigen::Vector4d(s.base_orientation.x(), s.base_orientation.y(), s.base_orientation.z(),
@@ -37,6 +40,7 @@ void expose_controller(nb::module_& m) {
       .def_ro("contacts", &StateEstimate::contacts);
 
   nb::class_<ControllerInput>(m, "ControllerInput")
+      .def(readable_repr())
       .def_prop_ro("sensors", [](const ControllerInput& i) { return i.sensors; }, nb::rv_policy::reference)
       .def_prop_ro("estimate", [](const ControllerInput& i) { return i.estimate; }, nb::rv_policy::reference)
       .def_prop_ro("reference", [](const ControllerInput& i) { return i.reference; }, nb::rv_policy::reference)

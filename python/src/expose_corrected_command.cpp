@@ -3,12 +3,16 @@
 #include <nanobind/stl/string.h>
 
 #include "legmotion/control/corrected_command.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
+using legmotion_python::keyword_fields;
 
 void expose_corrected_command(nb::module_& m) {
   nb::class_<GeneratorCorrections>(m, "GeneratorCorrections", "Per-cycle corrections of the command.")
+      .def(readable_repr())
       .def(nb::init<>())
       .def("__init__",
            [](GeneratorCorrections* c, const Eigen::Vector3d& waist_offset, const Eigen::Vector2d& support_tilt,
@@ -26,12 +30,13 @@ void expose_corrected_command(nb::module_& m) {
       .def("validate", &GeneratorCorrections::validate);
 
   nb::class_<CommandSettings>(m, "CommandSettings", "Rate limits of the corrections.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("max_offset_rate", &CommandSettings::max_offset_rate, "[m/s]")
       .def_rw("max_tilt_rate", &CommandSettings::max_tilt_rate, "[rad/s]")
       .def("validate", &CommandSettings::validate);
 
   nb::class_<CommandOutput>(m, "CommandOutput", "The corrected command of one cycle (world poses from S).")
+      .def(readable_repr())
       .def_ro("active", &CommandOutput::active)
       .def_ro("q", &CommandOutput::q)
       .def_ro("qdot", &CommandOutput::qdot)

@@ -31,12 +31,14 @@ void expose_footstep_plan(nb::module_& m) {
       .def_ro("t_end", &PhaseInfo::t_end);
 
   nb::class_<RoundedDuration>(m, "RoundedDuration", "A duration as requested and as used (whole control periods).")
+      .def(readable_repr())
       .def_ro("requested", &RoundedDuration::requested)
       .def_ro("used", &RoundedDuration::used)
       .def_ro("periods", &RoundedDuration::periods)
       .def_prop_ro("rounded", &RoundedDuration::rounded);
 
   nb::class_<StepTiming>(m, "StepTiming")
+      .def(readable_repr())
       .def_ro("single_support", &StepTiming::single_support)
       .def_ro("double_support", &StepTiming::double_support);
 

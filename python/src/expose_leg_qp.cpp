@@ -141,8 +141,7 @@ void expose_leg_qp(nb::module_& m) {
       .def("joint_damper", &LegQpSettings::joint_damper);
 
   nb::class_<LegQpModel>(m, "LegQpModel", "Joint limits and collision geometry the QP needs.")
-      .def(readable_repr())
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("lower_limits", &LegQpModel::lower_limits)
       .def_rw("upper_limits", &LegQpModel::upper_limits)
       .def_rw("velocity_limits", &LegQpModel::velocity_limits)

@@ -26,13 +26,13 @@ void expose_robot_model(nb::module_& m) {
       .def_rw("radius", &CollisionSphere::radius);
 
   nb::class_<SoleOffset>(m, "SoleOffset", "A sole frame added to a link at (xyz, rpy); empty parent_link: none.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("parent_link", &SoleOffset::parent_link)
       .def_rw("xyz", &SoleOffset::xyz)
       .def_rw("rpy", &SoleOffset::rpy);
 
   nb::class_<JointLimitOverride>(m, "JointLimitOverride", "Overrides of a leg joint's URDF limits (NaN: keep).")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("lower", &JointLimitOverride::lower)
       .def_rw("upper", &JointLimitOverride::upper)
       .def_rw("velocity", &JointLimitOverride::velocity);

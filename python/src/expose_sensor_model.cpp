@@ -2,13 +2,15 @@
 #include <nanobind/nanobind.h>
 
 #include "legmotion/control/sensor_model.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::keyword_fields;
 
 void expose_sensor_model(nb::module_& m) {
   nb::class_<SensorNoiseSettings>(m, "SensorNoiseSettings", "Sensor noise, bias and quantization.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("gyro_noise", &SensorNoiseSettings::gyro_noise, "[rad/s] std per sample")
       .def_rw("gyro_bias", &SensorNoiseSettings::gyro_bias, "[rad/s] constant")
       .def_rw("accelerometer_noise", &SensorNoiseSettings::accelerometer_noise, "[m/s^2]")

@@ -2,17 +2,21 @@
 #include <nanobind/nanobind.h>
 
 #include "legmotion/control/sensors.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
+using legmotion_python::keyword_fields;
 
 void expose_sensors(nb::module_& m) {
   nb::class_<Wrench>(m, "Wrench", "Force [N] and torque [N m] on the foot, sensor frame.")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("force", &Wrench::force)
       .def_rw("torque", &Wrench::torque);
 
   nb::class_<Sensors>(m, "Sensors", "One cycle's readings: encoders, waist IMU, ankle F/T.")
+      .def(readable_repr())
       .def(nb::init<>())
       .def("__init__",
            [](Sensors* s, double t, const Vector12& q, const Eigen::Vector3d& gyro, const Eigen::Vector3d& acc,

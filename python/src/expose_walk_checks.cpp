@@ -5,13 +5,17 @@
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "legmotion/model/whole_body.hpp"
 #include "legmotion/verdict/check_limits.hpp"
 #include "legmotion/verdict/walk_checks.hpp"
+#include "expose_common.hpp"
 
 namespace nb = nanobind;
 using namespace legmotion;
+using legmotion_python::readable_repr;
+using legmotion_python::keyword_fields;
 
 namespace {
 
@@ -43,7 +47,7 @@ nb::dict check_dict(const CheckResult& c) {
 
 void expose_walk_checks(nb::module_& m) {
   nb::class_<CheckLimits>(m, "CheckLimits", "Thresholds of the walk checks (defaults: shared/tools/check_run.py).")
-      .def(nb::init<>())
+      .def(keyword_fields())
       .def_rw("joint_position", &CheckLimits::joint_position)
       .def_rw("joint_velocity_ratio", &CheckLimits::joint_velocity_ratio)
       .def_rw("distance_tolerance", &CheckLimits::distance_tolerance)
@@ -72,6 +76,7 @@ void expose_walk_checks(nb::module_& m) {
         "The support column of a row: in single support the foot that does not swing, else Double.");
 
   nb::class_<CycleChecks>(m, "CycleChecks", "What the walk checks know after a row (WalkChecks.last()).")
+      .def(readable_repr())
       .def_ro("row", &CycleChecks::row)
       .def_ro("t", &CycleChecks::t)
       .def_ro("support", &CycleChecks::support)
@@ -96,11 +101,17 @@ void expose_walk_checks(nb::module_& m) {
       .def_ro("message", &CheckResult::message)
       .def("as_dict", &check_dict, "name, value, limit, passed, enforced (+ message when failed); inf/nan as None")
       .def("__repr__", [](const CheckResult& c) {
-        return "CheckResult(" + c.name + ", value=" + std::to_string(c.value) + ", limit=" + std::to_string(c.limit) +
+        auto num = [](double v) {  // 6 significant digits: 1.2e-05, not 0.000012
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%.6g", v);
+          return std::string(buf);
+        };
+        return "CheckResult(" + c.name + ", value=" + num(c.value) + ", limit=" + num(c.limit) +
                (c.passed ? ", passed" : ", FAILED") + (c.enforced ? "" : ", not enforced") + ")";
       });
 
   nb::class_<WalkVerdict>(m, "WalkVerdict")
+      .def(readable_repr())
       .def_ro("checks", &WalkVerdict::checks)
       .def_ro("completed", &WalkVerdict::completed)
       .def_ro("success", &WalkVerdict::success)
@@ -168,6 +179,7 @@ void expose_walk_checks(nb::module_& m) {
       .def_prop_ro("model", &WalkChecks::model, nb::rv_policy::reference_internal);
 
   nb::class_<CentroidalMomentum>(m, "CentroidalMomentum")
+      .def(readable_repr())
       .def_ro("com", &CentroidalMomentum::com)
       .def_ro("linear", &CentroidalMomentum::linear)
       .def_ro("angular", &CentroidalMomentum::angular);

@@ -3,21 +3,21 @@ crossed, turned and out-of-line footsteps, changed at random moments (mid-swing 
 
 Every cycle of every walk, whatever the footsteps: all outputs finite; joint angles within
 their limits and joint speeds within theirs (2 % as check_run.py); the legs at least d_s apart
-(1 mm). A walk either completes or stops with a reason. Measured every cycle too, with
-check_run.py's tolerances (``TIGHT``): a standing sole still (0.1 mm, rotation counted as
-0.1 m x rad), no sole corner below the ground (1 mm), each touch-down on the footprint the
-generator reports as realized (1 mm, 0.5 deg). The generator does not hold these on every
-random walk yet (docs/fuzzing.md: landings up to a few mm off in about one walk in four), so
-today they are asserted at ``LOOSE`` tolerances (the gross failures of issue 10: soles dragged
-or sunk by 5 mm and more), and a walk past the tight ones must not be a success by the
-in-process verdict once it exists (``gen.checks()``).
+(1 mm). A walk either completes or stops with a reason.
+
+Measured every cycle too, exactly as ``shared/tools/check_run.py`` measures them and with its
+thresholds (``lm.CheckLimits()``, whose defaults are the checker's): a standing sole still
+(0.1 mm, rotation counted as 0.1 m x rad; "standing" from the row's support label), no sole
+corner below the ground (1 mm), each touch-down on the footprint the generator reports as
+realized (1 mm, |z| 1 mm, yaw and tilt 0.5 deg). The generator does not hold these on every
+random walk (docs/fuzzing.md), so they are not asserted walk by walk; instead the fuzzer and
+the in-process verdict (``gen.checks().verdict``, what report.json's ``success`` is) must
+agree: each measure equals the verdict's check of it and passes or fails with it, and a walk
+the verdict calls a success is within every threshold.
 
 At the end of some walks, the same walk goes through the run folder (``run_scenario``: the
 footsteps and their changes as a scenario's events) and the independent checker
-``shared/tools/check_run.py`` judges it: the project's verdict (``report.json``'s
-``success``) agrees with it. Until the in-process verdict (``checks`` in report.json) lands,
-``success`` means "completed", so only that part is compared: a walk check_run.py passes is a
-success, and a completed walk passes its checks of limits, distance and bookkeeping.
+``shared/tools/check_run.py`` judges it: report.json's ``success`` agrees with it.
 """
 import math
 import os
@@ -40,8 +40,16 @@ CHECKER = Path(os.environ.get("LEGMOTION_CHECK_RUN", Path(__file__).resolve().pa
 DT = 0.005
 D_S = 0.03
 WIDTH = 0.095  # half the nominal stance width [m]
-TIGHT = {"slide": 1e-4, "ground": 1e-3, "landing": 1e-3, "landing_yaw_deg": 0.5}  # check_run.py
-LOOSE = {"slide": 5e-3, "ground": 5e-3, "landing": 5e-3, "landing_yaw_deg": 5.0}  # issue 10
+LIMITS = lm.CheckLimits()  # the thresholds of shared/tools/check_run.py (verdict/check_limits.hpp)
+# measure -> (threshold, the verdict's check of the same quantity, sign of the check's value)
+MEASURES = {
+    "slide": (LIMITS.slide, "support_slide", 1.0),
+    "ground": (LIMITS.ground, "lowest_sole_corner", -1.0),  # the check's value: the lowest corner
+    "landing": (LIMITS.landing_position, "landing_error", 1.0),
+    "landing_height": (LIMITS.landing_height, "landing_height", 1.0),
+    "landing_yaw_deg": (LIMITS.landing_angle_deg, "landing_yaw_deg", 1.0),
+    "landing_tilt_deg": (LIMITS.landing_angle_deg, "landing_tilt_deg", 1.0),
+}
 
 
 @pytest.fixture(scope="module")
@@ -107,11 +115,13 @@ def events_of(footsteps, edits):
 
 
 def sole_corners(cfg):
-    return [np.array([float(v[0]), float(v[1]), 0.0, 1.0]) for v in cfg.sole_polygon]
+    return {side: [np.array([float(v[0]), float(v[1]), 0.0, 1.0]) for v in cfg.sole_polygon_of(s)]
+            for side, s in (("left", lm.Side.Left), ("right", lm.Side.Right))}
 
 
 def walk_online(robot, footsteps, events):
-    """Drives the online API cycle by cycle, checking every cycle; returns the generator."""
+    """Drives the online API cycle by cycle, checking every cycle; returns the generator and
+    the worst value of each of ``MEASURES`` (measured as check_run.py does)."""
     cfg, info, model = robot
     gen = lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0.0, WIDTH, 0.0),
                               lm.Pose2(0.0, -WIDTH, 0.0), 0.4, 0.6)
@@ -122,21 +132,13 @@ def walk_online(robot, footsteps, events):
     lo, hi, vmax = model.lower_limits(), model.upper_limits(), model.velocity_limits()
     corners = sole_corners(cfg)
     pending = list(events)
-    out = gen.output()
-    prev_q = out.q.copy()
-    anchors = {"left": out.left_sole.copy(), "right": out.right_sole.copy()}
-    prev_phase = (out.phase.kind, out.phase.step)
+    anchors = {"left": None, "right": None}
+    worst = dict.fromkeys(MEASURES, 0.0)
+    landings = 0
+    prev_q = prev_label = None
+    out = gen.output()  # row 0: the initial state (trajectory.csv's first row)
     cycles = 0
-    worst = dict.fromkeys(TIGHT, 0.0)
-    while not gen.finished():
-        while pending and gen.time() + 1e-9 >= pending[0]["time"]:
-            e = pending.pop(0)
-            status = gen.change_footstep(e["step"], lm.Pose2(e["x"], e["y"], math.radians(e["yaw_deg"])))
-            assert status in (lm.ChangeStatus.Applied, lm.ChangeStatus.Frozen,
-                              lm.ChangeStatus.AlreadyLanded)
-        out = gen.step()
-        cycles += 1
-        assert cycles < 100_000
+    while True:
         t = out.t
         # finite
         for name in ("q", "qdot", "waist", "left_sole", "right_sole", "cog", "zmp_ref", "zmp_plan"):
@@ -145,46 +147,76 @@ def walk_online(robot, footsteps, events):
         # limits
         q = out.q
         assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9), t
-        assert np.all(np.abs(q - prev_q) <= vmax * DT * 1.02 + 1e-12), t
+        if prev_q is not None:
+            assert np.all(np.abs(q - prev_q) <= vmax * DT * 1.02 + 1e-12), t
         prev_q = q.copy()
         # distance
         assert out.min_distance >= D_S - 1e-3, (out.min_distance, t)
-        # stance and ground
+        # stance and ground, as check_run.py: standing = the support label is the foot or double
+        label = lm.support_label(out, gen.plan()).word
         soles = {"left": out.left_sole, "right": out.right_sole}
         for side, M in soles.items():
-            lowest = min(float((M @ c)[2]) for c in corners)
+            lowest = min(float((M @ c)[2]) for c in corners[side])
             worst["ground"] = max(worst["ground"], -lowest)
-            assert lowest > -LOOSE["ground"], (side, lowest, t)
-            standing = out.double_support or (out.support == (lm.Side.Left if side == "left" else lm.Side.Right))
-            if standing:
+            if label in (side, "double"):
                 if anchors[side] is None:
                     anchors[side] = M.copy()
                 rel = np.linalg.inv(anchors[side]) @ M
                 turn = math.acos(max(-1.0, min(1.0, (np.trace(rel[:3, :3]) - 1.0) / 2.0)))
-                slide = max(float(np.linalg.norm(rel[:3, 3])), 0.1 * turn)
-                worst["slide"] = max(worst["slide"], slide)
-                assert slide < LOOSE["slide"], (side, slide, t)
+                worst["slide"] = max(worst["slide"], float(np.linalg.norm(rel[:3, 3])), 0.1 * turn)
             else:
                 anchors[side] = None
-        # landing: the end of a single support is a touch-down on the realized footprint
-        phase = (out.phase.kind, out.phase.step)
-        if prev_phase[0] == lm.PhaseKind.Single and phase != prev_phase and not gen.failure():
-            k = prev_phase[1]
-            fp = gen.footprints()[k]
-            M = soles["left" if fp.side == lm.Side.Left else "right"]
+        # landing: a single support ending (label left/right -> double) is a touch-down on the
+        # realized footprint of the next step landed
+        if prev_label in ("left", "right") and label == "double":
+            fp = gen.footprints()[landings]
+            landings += 1
+            M = soles["right" if prev_label == "left" else "left"]
             err = math.hypot(M[0, 3] - fp.realized.x, M[1, 3] - fp.realized.y)
             dyaw = (math.atan2(M[1, 0], M[0, 0]) - fp.realized.yaw + math.pi) % (2 * math.pi) - math.pi
-            worst["landing"] = max(worst["landing"], err, abs(M[2, 3]))
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, float(M[2, 2])))))
+            worst["landing"] = max(worst["landing"], err)
+            worst["landing_height"] = max(worst["landing_height"], abs(float(M[2, 3])))
             worst["landing_yaw_deg"] = max(worst["landing_yaw_deg"], abs(math.degrees(dyaw)))
-            assert err < LOOSE["landing"] and abs(M[2, 3]) < LOOSE["landing"], (k, err, M[2, 3], t)
-            assert abs(math.degrees(dyaw)) < LOOSE["landing_yaw_deg"], (k, dyaw, t)
-        prev_phase = phase
+            worst["landing_tilt_deg"] = max(worst["landing_tilt_deg"], tilt)
+        prev_label = label
+        if gen.finished():
+            break
+        while pending and gen.time() + 1e-9 >= pending[0]["time"]:
+            e = pending.pop(0)
+            status = gen.change_footstep(e["step"], lm.Pose2(e["x"], e["y"], math.radians(e["yaw_deg"])))
+            assert status in (lm.ChangeStatus.Applied, lm.ChangeStatus.Frozen,
+                              lm.ChangeStatus.AlreadyLanded)
+        out = gen.step()
+        cycles += 1
+        assert cycles < 100_000
     if gen.failure():
         assert gen.steps_completed() < len(footsteps) and isinstance(gen.failure(), str)
     else:
         assert gen.steps_completed() == len(footsteps)
         assert all(fp.landed for fp in gen.footprints())
-    return gen, {k: v for k, v in worst.items() if v >= TIGHT[k]}
+    return gen, worst
+
+
+def assert_agrees_with_the_verdict(gen, worst):
+    """The fuzzer's measures and the in-process verdict (report.json's success) agree: the same
+    values, passed or failed alike; a success is within every threshold of check_run.py."""
+    verdict = gen.checks().verdict(gen.footprints(), gen.failure() or "")
+    for k, (limit, name, sign) in MEASURES.items():
+        check = verdict.check(name)
+        value = sign * float(check.value)
+        if not math.isfinite(value):  # no landing yet: the check has nothing to measure
+            value = 0.0
+        # The same measure (to 0.1 % of its threshold: rounding, e.g. a tilt through acos);
+        # on the same side of the threshold, unless within that of it.
+        tol = 1e-3 * limit
+        assert abs(value - worst[k]) <= tol, (k, worst[k], check)
+        if abs(worst[k] - limit) > tol:
+            assert check.passed == (worst[k] < limit), (k, worst[k], check)
+    if verdict.success:
+        past = {k: v for k, v in worst.items() if not v < MEASURES[k][0]}
+        assert not past, past
+    return verdict
 
 
 STRAIGHT = [(0.2, 0.19, 0.0, 0.7, 0.1, 0.05)] * 3
@@ -200,13 +232,8 @@ TURNING = [(0.05, 0.2, 30.0, 0.8, 0.15, 0.05), (0.05, 0.2, 30.0, 0.8, 0.15, 0.05
 @example(TURNING, [(2, 0.6, -0.1, 0.1, -20.0)])
 def test_random_online_walks_hold_every_invariant_every_cycle(robot, walk, edits):
     footsteps = plan(walk)
-    gen, past_tight = walk_online(robot, footsteps, events_of(footsteps, edits))
-    checks = getattr(gen, "checks", None)
-    if past_tight and checks is not None:  # the in-process verdict must see what we saw
-        verdict = checks().verdict(gen.footprints(), gen.failure())
-        # Twice the tolerance: margin for where a standing phase starts in each count.
-        clear = {k: v for k, v in past_tight.items() if v >= 2 * TIGHT[k]}
-        assert not (clear and verdict.success), clear
+    gen, worst = walk_online(robot, footsteps, events_of(footsteps, edits))
+    assert_agrees_with_the_verdict(gen, worst)
 
 
 def scenario_text(footsteps, events):
@@ -218,11 +245,6 @@ def scenario_text(footsteps, events):
     if events:
         doc["events"] = events
     return yaml.safe_dump(doc, sort_keys=False)
-
-
-# What a completed walk holds today whatever the verdict (the rest: docs/fuzzing.md).
-_HARD = ("joint limits", "joint velocity", "legs came", "non-finite", "CSV sole poses",
-         "footprints vs", "landings in trajectory", "modified_by")
 
 
 @pytest.mark.skipif(not CHECKER.is_file(), reason="shared/tools/check_run.py not available")
@@ -245,11 +267,5 @@ def test_the_verdict_of_a_random_walk_agrees_with_check_run(robot, tmp_path_fact
     proc = subprocess.run([sys.executable, str(CHECKER), str(out / "run")], capture_output=True,
                           text=True, timeout=600)
     fails = [line for line in proc.stdout.splitlines() if line.startswith("FAIL ")]
-    if "checks" in report:  # the in-process verdict: exactly the checker's
-        assert report["success"] == (proc.returncode == 0), (report.get("failure"), fails)
-    else:
-        if proc.returncode == 0:
-            assert report["success"], report.get("failure")
-        if report["success"]:
-            hard = [f for f in fails if any(w in f for w in _HARD)]
-            assert not hard, hard
+    assert "checks" in report  # the in-process verdict: exactly the checker's
+    assert report["success"] == (proc.returncode == 0), (report.get("failure"), fails)

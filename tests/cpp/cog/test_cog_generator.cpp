@@ -394,8 +394,7 @@ TEST(CogGenerator, UpdateAndNotifyDoNotAllocate) {
     const AllocationCount c = counting.stop();
     delete v;
     delete e;
-    ASSERT_GE(c.new_calls, 3);
-    ASSERT_GE(c.malloc_calls, 1);
+    ASSERT_GE(c.total(), 4);  // (under ASan the sanitizer's hook counts all four as malloc calls)
   }
   long worst = 0;
   Footstep extra;

@@ -237,8 +237,8 @@ TEST(RobotModel, ComputeDoesNotAllocate) {
   testing::ScopedAllocationCount eigen_counting;
   { Eigen::VectorXd x(10); x.setZero(); (void)x; }
   const testing::AllocationCount eigen_probe = eigen_counting.stop();
-  ASSERT_GE(vector_probe.new_calls, 1);
-  ASSERT_GE(eigen_probe.malloc_calls, 1);
+  ASSERT_GE(vector_probe.total(), 1);
+  ASSERT_GE(eigen_probe.total(), 1);
 
   testing::ScopedAllocationCount counting;
   Eigen::internal::set_is_malloc_allowed(false);

@@ -307,10 +307,27 @@ def _num(v, field):
     return x
 
 
-def _vec(v, n, field):
+# Bounds of a robot config's numbers (docs/robot-config.md): far beyond any biped, and they keep
+# every distance the generator computes finite; a value beyond them is refused naming its key.
+MAX_LINK_OFFSET = 2.0      # [m] sphere centres and sole offsets in their link frame
+MAX_RADIUS = 1.0           # [m] collision sphere radius
+MAX_SOLE_EXTENT = 1.0      # [m] sole polygon vertices and ZMP points from the sole frame
+MIN_SOLE_AREA = 1e-4       # [m^2] (1 cm^2): a smaller sole cannot carry a robot
+MAX_JOINT_ANGLE = 2 * math.pi  # [rad] joint limits, half-sitting, locked values
+MAX_JOINT_SPEED = 100.0    # [rad/s] joint velocity limits
+
+
+def _bounded(v, field, limit, unit):
+    x = _num(v, field)
+    if abs(x) > limit:
+        raise RobotConfigError(field, f"must be within +-{limit:g} {unit}, got {x:.6g} {unit}")
+    return x
+
+
+def _vec(v, n, field, limit, unit="m"):
     if not isinstance(v, (list, tuple)) or len(v) != n:
         raise RobotConfigError(field, f"must be a list of {n} numbers, got {_short(v)}")
-    return [_num(x, f"{field}[{i}]") for i, x in enumerate(v)]
+    return [_bounded(x, f"{field}[{i}]", limit, unit) for i, x in enumerate(v)]
 
 
 def _str(v, field):
@@ -432,9 +449,12 @@ def _leg_joints(js, f) -> List[str]:
 def _polygon(v, f) -> List[List[float]]:
     if not isinstance(v, list) or len(v) < 3:
         raise RobotConfigError(f, "must list at least 3 [x, y] vertices")
-    poly = [_vec(p, 2, f"{f}[{i}]") for i, p in enumerate(v)]
+    poly = [_vec(p, 2, f"{f}[{i}]", MAX_SOLE_EXTENT) for i, p in enumerate(v)]
     if polygon_area2(poly) <= 0.0:
         raise RobotConfigError(f, "must be counter-clockwise with a positive area")
+    if polygon_area2(poly) / 2.0 < MIN_SOLE_AREA:
+        raise RobotConfigError(f, f"has an area of {polygon_area2(poly) / 2.0:.3g} m^2: a sole of less than "
+                                  f"{MIN_SOLE_AREA * 1e4:g} cm^2 cannot carry a robot")
     return poly
 
 
@@ -477,7 +497,7 @@ def _zmp_points(v):
             raise RobotConfigError(f"zmp_point.{k}", "is missing")
     if v["left"] == "mirror" and v["right"] == "mirror":
         raise RobotConfigError("zmp_point", "left and right cannot both be 'mirror'")
-    pts = {k: _vec(v[k], 2, f"zmp_point.{k}") for k in ("left", "right") if v[k] != "mirror"}
+    pts = {k: _vec(v[k], 2, f"zmp_point.{k}", MAX_SOLE_EXTENT) for k in ("left", "right") if v[k] != "mirror"}
     for k, o in (("left", "right"), ("right", "left")):
         if k not in pts:
             pts[k] = [pts[o][0], -pts[o][1]]
@@ -499,6 +519,10 @@ def _joint_limits(v, leg_joints) -> Dict[str, dict]:
             if k not in ("lower", "upper", "velocity"):
                 raise RobotConfigError(f"{f}.{k}", "unknown key (lower, upper, velocity)")
             d[k] = _num(x, f"{f}.{k}")
+            if k == "velocity" and d[k] > MAX_JOINT_SPEED:
+                raise RobotConfigError(f"{f}.{k}", f"must be at most {MAX_JOINT_SPEED:g} rad/s, got {d[k]:.6g}")
+            if k != "velocity":
+                d[k] = _bounded(x, f"{f}.{k}", MAX_JOINT_ANGLE, "rad")
         if "velocity" in d and d["velocity"] <= 0:
             raise RobotConfigError(f"{f}.velocity", f"must be positive, got {d['velocity']}")
         if "lower" in d and "upper" in d and d["lower"] >= d["upper"]:
@@ -520,7 +544,8 @@ def _build(doc, path: Path):
     cfg.name = _str(doc["name"], "name")
     cfg.urdf_path = _resolve_urdf(_str(doc["urdf"], "urdf"), path.parent)
     if not os.path.isfile(cfg.urdf_path):
-        raise RobotConfigError("urdf", f"file '{cfg.urdf_path}' not found")
+        what = "is not a regular file" if os.path.exists(cfg.urdf_path) else "not found"
+        raise RobotConfigError("urdf", f"file '{cfg.urdf_path}' {what}")
     cfg.root_link = _str(doc["root_link"], "root_link")
 
     legs = doc["legs"]
@@ -548,8 +573,8 @@ def _build(doc, path: Path):
                 if k not in ("parent", "xyz", "rpy"):
                     raise RobotConfigError(f"{fo}.{k}", "unknown key (parent, xyz, rpy)")
             o.parent_link = _str(off.get("parent"), f"{fo}.parent")
-            o.xyz = np.array(_vec(off.get("xyz", [0.0, 0.0, 0.0]), 3, f"{fo}.xyz"))
-            o.rpy = np.array(_vec(off.get("rpy", [0.0, 0.0, 0.0]), 3, f"{fo}.rpy"))
+            o.xyz = np.array(_vec(off.get("xyz", [0.0, 0.0, 0.0]), 3, f"{fo}.xyz", MAX_LINK_OFFSET))
+            o.rpy = np.array(_vec(off.get("rpy", [0.0, 0.0, 0.0]), 3, f"{fo}.rpy", MAX_JOINT_ANGLE, "rad"))
             offsets[side] = {"parent": o.parent_link, "xyz": list(map(float, o.xyz)),
                              "rpy": list(map(float, o.rpy))}
         setattr(cfg, f"{side}_sole_offset", o)
@@ -561,13 +586,20 @@ def _build(doc, path: Path):
         side = "left" if dup in joints["left"] and dup in joints["right"] else \
             ("left" if joints["left"].count(dup) > 1 else "right")
         raise RobotConfigError(f"legs.{side}.joints", f"joint '{dup}' is listed twice")
+    urdf_joints = {j.get("name") for j in _parse_urdf(cfg.urdf_path).findall("joint")}
+    for side in ("left", "right"):
+        for k, jn in enumerate(joints[side]):
+            if jn not in urdf_joints:  # named as written: joints[3] in a list, joints.knee in a mapping
+                key = f".{LEG_ROLES[k]}" if isinstance(legs[side]["joints"], dict) else f"[{k}]"
+                raise RobotConfigError(f"legs.{side}.joints{key}", f"joint {_short(jn)} is not in the URDF")
 
     locked = doc.get("locked_joints") or {}
     _mapping(locked, "locked_joints", "joint: value [rad]")
     for k in locked:
         if k in joint_names:
             raise RobotConfigError(f"locked_joints.{k}", "is a leg joint: a leg joint cannot be locked")
-    cfg.locked_joints = {str(k): _num(v, f"locked_joints.{k}") for k, v in locked.items()}
+    cfg.locked_joints = {str(k): _bounded(v, f"locked_joints.{k}", MAX_JOINT_ANGLE, "rad")
+                         for k, v in locked.items()}
 
     polys = _sole_polygons(doc["sole_polygon"])
     same = polys["left"] == polys["right"]
@@ -600,7 +632,8 @@ def _build(doc, path: Path):
     missing = [j for j in joint_names if j not in hs]
     if missing:
         raise RobotConfigError(f"half_sitting_deg.{missing[0]}", "is missing")
-    cfg.half_sitting = np.array([math.radians(_num(hs[j], f"half_sitting_deg.{j}")) for j in joint_names])
+    cfg.half_sitting = np.array([math.radians(_bounded(hs[j], f"half_sitting_deg.{j}", 360.0, "deg"))
+                                 for j in joint_names])
 
     spheres = doc["collision_spheres"]
     if not isinstance(spheres, list) or not spheres:
@@ -619,10 +652,10 @@ def _build(doc, path: Path):
         sp = _core.CollisionSphere()
         sp.name = _str(s["name"], f"{f}.name")
         sp.link = _str(s["link"], f"{f}.link")
-        sp.center = np.array(_vec(s["center"], 3, f"{f}.center"))
+        sp.center = np.array(_vec(s["center"], 3, f"{f}.center", MAX_LINK_OFFSET))
         sp.radius = _num(s["radius"], f"{f}.radius")
-        if sp.radius <= 0:
-            raise RobotConfigError(f"{f}.radius", f"must be positive, got {sp.radius}")
+        if not 0 < sp.radius <= MAX_RADIUS:
+            raise RobotConfigError(f"{f}.radius", f"must be positive and at most {MAX_RADIUS:g} m, got {sp.radius:.6g}")
         out_spheres.append(sp)
         info_spheres.append({"name": sp.name, "link": sp.link, "center": list(map(float, sp.center)),
                              "radius": sp.radius})

@@ -52,7 +52,7 @@ def test_leg_joint_not_in_the_urdf(tmp_path):
     doc = hrp2like_doc()
     doc["legs"]["right"]["joints"][3] = "RLEG_KNEE_X"
     doc["half_sitting_deg"]["RLEG_KNEE_X"] = doc["half_sitting_deg"].pop("RLEG_KNEE")
-    e = expect_error(write(tmp_path, doc), "legs.right.joints")
+    e = expect_error(write(tmp_path, doc), "legs.right.joints[3]")  # the entry written
     assert "RLEG_KNEE_X" in str(e)
 
 

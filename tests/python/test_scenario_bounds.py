@@ -234,3 +234,78 @@ def test_every_number_of_an_accepted_scenario_is_finite():
     for s in sc.footsteps:
         values += [s.x, s.y, s.yaw_deg, s.single_support, s.double_support, s.step_height]
     assert all(math.isfinite(v) for v in values)
+
+
+# ---------------------------------------------------------------------------------------------
+# Robot configs that cannot work, or whose numbers are out of bounds: exit 2, one line, the
+# robot config's own key named (after `robot: <file>:`).
+
+HRP2 = (HERE.parents[1] / "models" / "hrp2like" / "config.yaml").read_text()
+SOLE = "sole_polygon: [[0.14, 0.069], [-0.077, 0.069], [-0.077, -0.069], [0.14, -0.069]]"
+RIGHT_LEG = "[RLEG_HIP_Y, RLEG_HIP_R, RLEG_HIP_P, RLEG_KNEE, RLEG_ANKLE_P, RLEG_ANKLE_R]"
+
+
+def _swap_legs(c):
+    return (c.replace("  right: {joints: [RLEG", "  TMP: {joints: [RLEG").replace("  left:  {joints: [LLEG", "  right: {joints: [LLEG")
+            .replace("  TMP: {joints: [RLEG", "  left: {joints: [RLEG"))
+
+
+ROBOT_CASES = [
+    # (id, edit of config.yaml, key named)
+    ("swapped legs", _swap_legs, "legs"),
+    ("leg joint locked", lambda c: c.replace("locked_joints: {}", "locked_joints: {RLEG_KNEE: 0.5}"),
+     "locked_joints.RLEG_KNEE"),
+    ("non-convex sole", lambda c: c.replace(SOLE, "sole_polygon: [[0.14, 0.069], [0.0, 0.0], [-0.077, 0.069], "
+                                               "[-0.077, -0.069], [0.14, -0.069]]"), "sole_polygon[1]"),
+    ("clockwise sole", lambda c: c.replace(SOLE, "sole_polygon: [[0.14, -0.069], [-0.077, -0.069], "
+                                              "[-0.077, 0.069], [0.14, 0.069]]"), "sole_polygon"),
+    ("sole of 2 nm", lambda c: c.replace(SOLE, "sole_polygon: [[1e-9, 1e-9], [-1e-9, 1e-9], [-1e-9, -1e-9], "
+                                            "[1e-9, -1e-9]]"), "sole_polygon"),
+    ("sole of 20 m", lambda c: c.replace(SOLE, "sole_polygon: [[10, 10], [-10, 10], [-10, -10], [10, -10]]"),
+     "sole_polygon[0][0]"),
+    ("sole vertex 1e308", lambda c: c.replace("[0.14, 0.069], [-0.077", "[1e308, 0.069], [-0.077", 1),
+     "sole_polygon[0][0]"),
+    ("pair within one leg", lambda c: c.replace("collision_pairs: left_vs_right",
+                                                "collision_pairs: [[r_shank_0, r_foot_toe]]"), "collision_pairs[0]"),
+    ("no pairs", lambda c: c.replace("collision_pairs: left_vs_right", "collision_pairs: []"), "collision_pairs"),
+    ("no spheres", lambda c: re.sub(r"collision_spheres:.*?\ncollision_pairs", "collision_spheres: []\ncollision_pairs",
+                                    c, flags=re.S), "collision_spheres"),
+    ("radius 1e308", lambda c: c.replace("radius: 0.055}", "radius: 1e308}", 1), "collision_spheres[0].radius"),
+    ("centre 1e308", lambda c: c.replace("center: [0.0, 0.0, -0.05]", "center: [1e308, 0.0, -0.05]", 1),
+     "collision_spheres[0].center[0]"),
+    ("joint limit 1e308", lambda c: c + "joint_limits: {RLEG_KNEE: {upper: 1e308}}\n", "joint_limits.RLEG_KNEE.upper"),
+    ("joint speed 1e308", lambda c: c + "joint_limits: {RLEG_KNEE: {velocity: 1e308}}\n",
+     "joint_limits.RLEG_KNEE.velocity"),
+    ("half-sitting 400 digits", lambda c: c.replace("RLEG_KNEE: 50,", "RLEG_KNEE: " + "5" * 400 + ",", 1),
+     "half_sitting_deg.RLEG_KNEE"),
+    ("YAML 1.1 boolean as a number", lambda c: c.replace("RLEG_KNEE: 50,", "RLEG_KNEE: yes,", 1),
+     "half_sitting_deg.RLEG_KNEE"),
+    ("joint not in the URDF", lambda c: c.replace("RLEG_KNEE, RLEG_ANKLE_P", "RLEG_KNEEX, RLEG_ANKLE_P", 1),
+     "legs.right.joints[3]"),
+    ("URDF is /dev/zero", lambda c: c.replace("urdf: hrp2like.urdf ", "urdf: /dev/zero "), "urdf"),
+    ("alias bomb", lambda c: "a: &a [x,x,x,x,x,x,x,x,x,x]\n" + "".join(
+        f"{k}: &{k} [{', '.join(['*' + p] * 10)}]\n" for p, k in zip("abcd", "bcde")) + c, "line 3"),
+    ("10^5 nested brackets", lambda c: "name: " + "[" * 100_000 + "]" * 100_000 + "\n" + c, "line 1"),
+    ("duplicate key", lambda c: c + "name: again\n", "name"),
+]
+
+
+@pytest.mark.parametrize("edit, key", [c[1:] for c in ROBOT_CASES], ids=[c[0] for c in ROBOT_CASES])
+def test_a_robot_config_that_cannot_work_is_refused(tmp_path, capsys, edit, key):
+    src = HERE.parents[1] / "models" / "hrp2like"
+    (tmp_path / "hrp2like.urdf").write_text((src / "hrp2like.urdf").read_text())
+    cfg = edit(HRP2)
+    assert cfg != HRP2
+    (tmp_path / "robot.yaml").write_text(cfg)
+    line = cli_refuses(tmp_path, capsys, "robot: robot.yaml\n" + BASE.split("\n", 1)[1], "robot")
+    assert f"robot.yaml: {key}: " in line, line
+
+
+def test_a_robot_config_in_yaml_12_is_accepted(tmp_path):
+    from legmotion.robot_config import load_robot_config
+
+    src = HERE.parents[1] / "models" / "hrp2like"
+    (tmp_path / "hrp2like.urdf").write_text((src / "hrp2like.urdf").read_text())
+    (tmp_path / "robot.yaml").write_text(HRP2.replace("radius: 0.055}", "radius: 55e-3}", 1))
+    cfg, _ = load_robot_config(tmp_path / "robot.yaml")
+    assert cfg.collision_spheres[0].radius == 0.055

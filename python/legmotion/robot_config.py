@@ -422,7 +422,8 @@ def load_robot_config(name_or_path: str | os.PathLike, base_dir: str | os.PathLi
         if not path.is_absolute() and base_dir is not None:
             path = Path(base_dir) / path
     if not path.is_file():
-        raise RobotConfigError("robot", f"robot config file '{path}' not found")
+        what = "is not a regular file" if path.exists() else "not found"
+        raise RobotConfigError("robot", f"robot config file '{path}' {what}")
     doc = _load_yaml(path)
     try:
         return _build(doc, path)

@@ -170,8 +170,11 @@ class RunFolderWriter:
     def __init__(self, out_dir: str):
         self.target = check_out_dir(out_dir)
         parent = os.path.dirname(self.target)
-        os.makedirs(parent, exist_ok=True)
-        self.path = tempfile.mkdtemp(prefix=f".{os.path.basename(self.target)}.partial-", dir=parent)
+        try:  # what the checks above cannot foresee (/proc, a read-only or full file system)
+            os.makedirs(parent, exist_ok=True)
+            self.path = tempfile.mkdtemp(prefix=f".{os.path.basename(self.target)}.partial-", dir=parent)
+        except OSError as e:
+            raise RunFolderError(f"{out_dir} cannot be created: {e.strerror or e}") from None
         os.chmod(self.path, _dir_mode())
         self.files: List[str] = []
         self._trajectory: Optional[TrajectoryWriter] = None

@@ -467,7 +467,8 @@ def _resolve_robot(node: _Node, base_dir: Optional[str]) -> Tuple[str, str]:
         path = os.path.join(base_dir or os.getcwd(), path)
     path = os.path.abspath(path)
     if not os.path.isfile(path):
-        raise node.err("robot", f"no such robot config file: {path}")
+        what = "is not a regular file" if os.path.exists(path) else "does not exist"
+        raise node.err("robot", f"the robot config file {path} {what}")
     return path, given
 
 

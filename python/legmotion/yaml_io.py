@@ -95,6 +95,13 @@ class LineList(list):
         self.item_lines: List[int] = []
 
 
+# What this loader returns dumps as plain YAML (yaml.safe_dump of a loaded document, e.g. a
+# sweep's base scenario written back out).
+yaml.SafeDumper.add_representer(LineMap, yaml.representer.SafeRepresenter.represent_dict)
+yaml.SafeDumper.add_representer(LineList, yaml.representer.SafeRepresenter.represent_list)
+yaml.SafeDumper.add_representer(HugeInt, lambda dumper, v: dumper.represent_int(int(v)))
+
+
 # ---------------------------------------------------------------------------------------------
 # YAML 1.2 core schema resolver
 
@@ -359,3 +366,22 @@ def load_yaml_file(path: "str | os.PathLike") -> Any:
     except UnicodeDecodeError as e:
         raise YamlError(f"not UTF-8 text (byte {e.start})") from None
     return load_yaml(text)
+
+
+def first_duplicate(root: Any, path: str = "") -> "Optional[tuple]":
+    """(key path, line) of the first key given twice in a mapping of ``root`` (as loaded by
+    :func:`load_yaml`, which keeps the last value and remembers the duplicate), else None."""
+    if isinstance(root, LineMap):
+        for key in root.duplicates:
+            return (f"{path}.{key}" if path else str(key)), root.key_lines.get(key)
+        for k, v in root.items():
+            found = first_duplicate(v, f"{path}.{k}" if path else str(k))
+            if found:
+                return found
+    elif isinstance(root, list):
+        for i, v in enumerate(root):
+            found = first_duplicate(v, f"{path}[{i}]")
+            if found:
+                return found
+    return None
+

@@ -309,3 +309,36 @@ def test_a_robot_config_in_yaml_12_is_accepted(tmp_path):
     (tmp_path / "robot.yaml").write_text(HRP2.replace("radius: 0.055}", "radius: 55e-3}", 1))
     cfg, _ = load_robot_config(tmp_path / "robot.yaml")
     assert cfg.collision_spheres[0].radius == 0.055
+
+
+# ---------------------------------------------------------------------------------------------
+# The other places a user names a file: --out, the robot, a sweep file.
+
+def test_an_out_folder_that_cannot_be_created_exits_2(tmp_path, capsys):
+    (tmp_path / "s.yaml").write_text(BASE)
+    # /proc passes the permission check (root) but no folder can be made in it
+    code = cli.main(["run", str(tmp_path / "s.yaml"), "--out", "/proc/legmotion-run", "--quiet", "--no-figures"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("--out: /proc/legmotion-run cannot be created"), err
+
+
+@pytest.mark.parametrize("robot, what", [("/dev/zero", "is not a regular file"),
+                                         ("/nonexistent/robot.yaml", "does not exist")])
+def test_a_robot_file_that_is_no_file_is_named(tmp_path, capsys, robot, what):
+    line = cli_refuses(tmp_path, capsys, f"robot: {robot}\n" + BASE.split("\n", 1)[1], "robot")
+    assert what in line, line
+
+
+@pytest.mark.parametrize("text, words", [
+    ("name: " + "[" * 100_000 + "]" * 100_000 + "\n", "nesting depth"),
+    ("a: &a [x,x,x,x,x,x,x,x,x,x]\n" + "".join(f"{k}: &{k} [{', '.join(['*' + p] * 10)}]\n"
+                                               for p, k in zip("abcd", "bcde")), "alias bomb"),
+    ("name: a\nname: b\n", "name: duplicate key (line 2)"),
+])
+def test_a_sweep_file_is_read_by_the_same_loader(tmp_path, capsys, text, words):
+    (tmp_path / "sweep.yaml").write_text(text)
+    code = cli.main(["sweep", str(tmp_path / "sweep.yaml"), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert words in err and len(err) <= MAX_MESSAGE_CHARS + 60, err

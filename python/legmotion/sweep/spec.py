@@ -46,7 +46,6 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
-import yaml
 
 __all__ = ["SweepSpecError", "SweepSpec", "Parameter", "PARAMETERS", "load_sweep_spec",
            "parse_sweep_spec", "MAX_POINTS"]
@@ -403,18 +402,26 @@ def compose_pose(frame: Tuple[float, float, float], rel: Tuple[float, float, flo
 # Loading
 
 
+def _read_yaml(path: str, field: str, what: str) -> Any:
+    """A YAML file through the loader of scenarios and robot configs (legmotion.yaml_io: at
+    most 1 MB, bounded nesting and aliases, YAML 1.2, duplicate keys refused)."""
+    from legmotion import yaml_io
+
+    try:
+        data = yaml_io.load_yaml_file(path)
+    except yaml_io.YamlError as e:
+        raise SweepSpecError(field, yaml_io.cut(f"{what}: {e}")) from None
+    dup = yaml_io.first_duplicate(data)
+    if dup:
+        raise SweepSpecError(field, yaml_io.cut(f"{what}: {dup[0]}: duplicate key (line {dup[1]})"))
+    return data
+
+
 def _load_base(value: Any, spec_dir: str) -> Tuple[Dict[str, Any], str, str]:
     """(scenario mapping, folder its relative paths resolve against, its name)."""
     if isinstance(value, str):
         path = os.path.normpath(os.path.join(spec_dir, value))
-        try:
-            with open(path, "r", encoding="utf-8") as f:
-                data = yaml.safe_load(f)
-        except (OSError, UnicodeDecodeError) as e:
-            raise SweepSpecError("base", f"cannot read the scenario {path}: "
-                                         f"{getattr(e, 'strerror', None) or e}") from None
-        except yaml.YAMLError as e:
-            raise SweepSpecError("base", f"{path} is not valid YAML: {' '.join(str(e).split())}") from None
+        data = _read_yaml(path, "base", f"the scenario {path}")
         if not isinstance(data, dict):
             raise SweepSpecError("base", f"{path} must hold a scenario mapping")
         return data, os.path.dirname(path), os.path.splitext(os.path.basename(path))[0]
@@ -531,13 +538,6 @@ def _validate_values(spec: SweepSpec) -> None:
 def load_sweep_spec(path: str) -> SweepSpec:
     """Reads and validates a sweep file. Raises SweepSpecError (one line naming the field)."""
     path = os.path.abspath(os.fspath(path))
-    try:
-        with open(path, "r", encoding="utf-8") as f:
-            data = yaml.safe_load(f)
-    except (OSError, UnicodeDecodeError) as e:
-        raise SweepSpecError("", f"{path}: cannot read the sweep file: "
-                                 f"{getattr(e, 'strerror', None) or e}") from None
-    except yaml.YAMLError as e:
-        raise SweepSpecError("", f"{path}: not valid YAML: {' '.join(str(e).split())}") from None
+    data = _read_yaml(path, "", f"{path}")
     stem = os.path.splitext(os.path.basename(path))[0]
     return parse_sweep_spec(data, os.path.dirname(path), source=path, default_name=stem)

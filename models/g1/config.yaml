@@ -1,12 +1,13 @@
 # Robot config of g1, proposed by `legmotion robot fit` from
 # g1_29dof_rev_1_0.urdf (format: docs/robot-config.md, walk-through: docs/robots.md).
-# Half-sitting: waist 0.735 m above the soles (default: legs shortened by 9% of their length, less than 12% to keep the pitch joints 25 deg from their limits),
-# knees 49.1 deg, COM 0.659 m, leg-length margin 8.9%, stance sphere distance 0.118 m.
+# Half-sitting: waist 0.741 m above the soles (default: legs shortened by 8% of their length, less than 12% to keep the pitch joints 25 deg from their limits),
+# knees 46.3 deg, COM 0.664 m, leg-length margin 8.0%, stance sphere distance 0.120 m,
+# legs' meshes 0.162 m apart.
 # Spheres (coverage: inflation that holds every surface sample; volume: union / convex hull):
-#   right_shank (right_knee_link, collision mesh): 4 spheres, coverage 8.0 mm, volume 1.53x
-#   right_foot (right_ankle_roll_link, visual mesh): 4 spheres, coverage 9.5 mm, volume 1.12x, beyond the sole 0.0 mm, sole edges uncovered 58%
-#   left_shank (left_knee_link, collision mesh): 4 spheres, coverage 8.0 mm, volume 1.52x
-#   left_foot (left_ankle_roll_link, visual mesh): 4 spheres, coverage 9.9 mm, volume 1.08x, beyond the sole 0.0 mm, sole edges uncovered 60%
+#   right_shank (right_knee_link, collision mesh): 4 spheres, coverage 9.0 mm, volume 1.45x
+#   right_foot (right_ankle_roll_link, visual mesh): 4 spheres, coverage 9.8 mm, volume 1.07x, beyond the sole 0.0 mm, sole edges uncovered 59%
+#   left_shank (left_knee_link, collision mesh): 4 spheres, coverage 9.0 mm, volume 1.44x
+#   left_foot (left_ankle_roll_link, visual mesh): 4 spheres, coverage 9.7 mm, volume 1.03x, beyond the sole 0.0 mm, sole edges uncovered 61%
 name: g1
 urdf: "cmeel://example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf"
 root_link: pelvis
@@ -60,31 +61,31 @@ joint_limits:
 half_sitting_deg:
   right_hip_yaw_joint: 0.0
   right_hip_roll_joint: 0.0
-  right_hip_pitch_joint: -24.3871
-  right_knee_joint: 49.0967
-  right_ankle_pitch_joint: -24.7095
-  right_ankle_roll_joint: -0.0
+  right_hip_pitch_joint: -22.1524
+  right_knee_joint: 46.3065
+  right_ankle_pitch_joint: -24.1542
+  right_ankle_roll_joint: 0.0
   left_hip_yaw_joint: 0.0
   left_hip_roll_joint: 0.0
-  left_hip_pitch_joint: -24.4621
-  left_knee_joint: 49.0883
-  left_ankle_pitch_joint: -24.6263
-  left_ankle_roll_joint: -0.0
+  left_hip_pitch_joint: -22.229
+  left_knee_joint: 46.3037
+  left_ankle_pitch_joint: -24.0747
+  left_ankle_roll_joint: 0.0
 collision_spheres:             # center in the link frame [m]
-  - {name: r_shank_0, link: right_knee_link, center: [0.0104, -0.0005, -0.2678], radius: 0.0444}
-  - {name: r_shank_1, link: right_knee_link, center: [0.0102, 0.0011, -0.1738], radius: 0.0527}
-  - {name: r_shank_2, link: right_knee_link, center: [0.0112, -0.0, -0.0897], radius: 0.0598}
-  - {name: r_shank_3, link: right_knee_link, center: [0.0115, -0.0019, -0.014], radius: 0.0555}
-  - {name: r_foot_0, link: right_ankle_roll_link, center: [-0.0328, -0.0, -0.0164], radius: 0.0287}
-  - {name: r_foot_1, link: right_ankle_roll_link, center: [0.098, 0.0001, -0.0278], radius: 0.0356}
-  - {name: r_foot_2, link: right_ankle_roll_link, center: [-0.0044, 0.0001, -0.0094], radius: 0.0326}
-  - {name: r_foot_3, link: right_ankle_roll_link, center: [0.0482, -0.0001, -0.0211], radius: 0.0375}
-  - {name: l_shank_0, link: left_knee_link, center: [0.0113, 0.0, -0.2675], radius: 0.0444}
-  - {name: l_shank_1, link: left_knee_link, center: [0.0097, 0.0004, -0.1741], radius: 0.0519}
-  - {name: l_shank_2, link: left_knee_link, center: [0.0115, 0.0004, -0.0902], radius: 0.06}
-  - {name: l_shank_3, link: left_knee_link, center: [0.0121, 0.0012, -0.0129], radius: 0.0554}
-  - {name: l_foot_0, link: left_ankle_roll_link, center: [0.063, -0.0005, -0.0282], radius: 0.036}
-  - {name: l_foot_1, link: left_ankle_roll_link, center: [0.018, -0.0, -0.0116], radius: 0.0347}
-  - {name: l_foot_2, link: left_ankle_roll_link, center: [0.1032, -0.0003, -0.0305], radius: 0.0324}
-  - {name: l_foot_3, link: left_ankle_roll_link, center: [-0.0294, -0.0001, -0.0178], radius: 0.0303}
+  - {name: r_shank_0, link: right_knee_link, center: [0.0104, -0.0005, -0.2678], radius: 0.0434}
+  - {name: r_shank_1, link: right_knee_link, center: [0.0102, 0.0011, -0.1738], radius: 0.0517}
+  - {name: r_shank_2, link: right_knee_link, center: [0.0112, 0.0, -0.0897], radius: 0.0588}
+  - {name: r_shank_3, link: right_knee_link, center: [0.0115, -0.0019, -0.014], radius: 0.0545}
+  - {name: r_foot_0, link: right_ankle_roll_link, center: [-0.0303, -0.0001, -0.0168], radius: 0.03}
+  - {name: r_foot_1, link: right_ankle_roll_link, center: [0.0157, 0.0001, -0.0128], radius: 0.0344}
+  - {name: r_foot_2, link: right_ankle_roll_link, center: [0.0627, -0.0008, -0.0208], radius: 0.0367}
+  - {name: r_foot_3, link: right_ankle_roll_link, center: [0.1027, 0.0011, -0.0306], radius: 0.032}
+  - {name: l_shank_0, link: left_knee_link, center: [0.0113, 0.0, -0.2675], radius: 0.0434}
+  - {name: l_shank_1, link: left_knee_link, center: [0.0097, 0.0004, -0.1741], radius: 0.0509}
+  - {name: l_shank_2, link: left_knee_link, center: [0.0115, 0.0004, -0.0902], radius: 0.059}
+  - {name: l_shank_3, link: left_knee_link, center: [0.0121, 0.0012, -0.0129], radius: 0.0544}
+  - {name: l_foot_0, link: left_ankle_roll_link, center: [0.0638, -0.0005, -0.0271], radius: 0.0348}
+  - {name: l_foot_1, link: left_ankle_roll_link, center: [0.0181, 0.0, -0.0122], radius: 0.0347}
+  - {name: l_foot_2, link: left_ankle_roll_link, center: [0.1032, -0.0003, -0.0305], radius: 0.0314}
+  - {name: l_foot_3, link: left_ankle_roll_link, center: [-0.0302, -0.0001, -0.0167], radius: 0.0302}
 collision_pairs: left_vs_right

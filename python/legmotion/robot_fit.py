@@ -12,14 +12,18 @@ What is fitted, in order (``docs/robots.md`` walks through it on Unitree G1):
    within 3 mm and 2 degrees of it) and the foot's own polygon.
 3. **Spheres** (:mod:`legmotion.robots.sphere_fit`): at most ``spheres_per_link`` spheres on each
    shank (the knee's child link) and each foot, the foot's kept inside its sole seen from above.
-4. **Half-sitting**: hip yaw and roll 0; hip pitch, knee, ankle pitch and ankle roll solved
+4. **Half-sitting**: hip yaw 0, hip roll 0 unless the stance must widen (below); hip pitch, knee,
+   ankle pitch and ankle roll solved
    (Levenberg-Marquardt) so that each sole is flat, the root link stands ``waist_height`` above
    the ground, and each sole polygon's centre is under the whole-body COM in x. Default height:
    the legs shortened by ``leg_shortening`` (12 %) of their hip-ankle length, which bends the
    knees by about 56 degrees (Talos' SRDF half-sitting: 49 degrees), or less (down to 6 %) when
    hip, knee or ankle pitch would come closer than 25 degrees to a limit (G1's ankle pitch stops
    at -50 degrees: 9 %, knees 49 degrees); a nearly straight knee leaves no reach for long steps,
-   an ankle near its limit none for the rear leg of a long step.
+   an ankle near its limit none for the rear leg of a long step. The stance is widened (both hip
+   rolls turned out in 0.25 degree steps, the ankles rolled back to flat soles) until the two
+   legs' shank and foot meshes are d_s + 1 cm + 2 x 1 cm apart, room for spheres that hold the
+   meshes and keep d_s + 1 cm (Talos' knee meshes are 2.8 cm apart in its SRDF stance).
 5. **Locked joints**: every joint that is not a leg joint, at 0.
 
 The result is a YAML config in the format of ``docs/robot-config.md`` plus a fit report
@@ -56,8 +60,10 @@ class FitSettings:
     min_pitch_room_deg: float = 25.0  # ...reduced (to 6 % at least) until hip, knee and ankle pitch
     # keep this much from their limits (G1's ankle pitch stops at -50 deg)
     sample_spacing: float = 0.005  # [m]
-    slack: float = 0.008  # [m] sphere inflation the fit allows (stated bound: 10 mm)
+    slack: float = 0.009  # [m] sphere inflation the fit allows (stated bound: 10 mm; Talos shanks: at
+    # 8 mm their union is 1.99x the hull, at 9 mm 1.95x)
     safety_distance: float = 0.03  # d_s [m]: the stance must keep d_s + 1 cm between spheres
+    max_stance_roll_deg: float = 6.0  # the hip rolls turn out at most this far to widen the stance
     name: Optional[str] = None
 
     def validate(self) -> None:
@@ -197,8 +203,19 @@ def _polygon_centre(poly) -> np.ndarray:
 # Half-sitting
 
 
-def _solve_half_sitting(kin: _Kin, legs: dict, soles: dict, H: float) -> Dict[str, float]:
-    """Leg joint angles: soles flat, root H above them, each sole centre under the COM in x."""
+def _solve_half_sitting(kin: _Kin, legs: dict, soles: dict, H: float,
+                        hip_roll: float = 0.0) -> Dict[str, float]:
+    """Leg joint angles: soles flat, root H above them, each sole centre under the COM in x;
+    each hip roll turned ``hip_roll`` [rad] outward (the stance widened; the ankle rolls back)."""
+    fixed = {}
+    if hip_roll:
+        for side in _SIDES:
+            r = legs[side]["roles"]
+            kin.fk({})
+            a0 = kin.joint_pose(r["ankle_pitch"])[1, 3]
+            kin.fk({r["hip_roll"]: 0.01})
+            out = (kin.joint_pose(r["ankle_pitch"])[1, 3] - a0) * (1.0 if side == "left" else -1.0)
+            fixed[r["hip_roll"]] = hip_roll if out > 0 else -hip_roll
     names = []
     for side in _SIDES:
         r = legs[side]["roles"]
@@ -221,7 +238,8 @@ def _solve_half_sitting(kin: _Kin, legs: dict, soles: dict, H: float) -> Dict[st
         legs[side]["knee_sign"] = sk
 
     def residual(x):
-        vals = dict(zip(names, x))
+        vals = dict(fixed)
+        vals.update(zip(names, x))
         kin.fk(vals)
         com = kin.com(vals)
         kin.fk(vals)
@@ -252,8 +270,26 @@ def _solve_half_sitting(kin: _Kin, legs: dict, soles: dict, H: float) -> Dict[st
         raise RobotFitError(f"half_sitting: no posture puts the root link {H:.3f} m above flat soles "
                             f"(residual {np.linalg.norm(f):.2e}); try another --waist-height")
     vals = {n: 0.0 for side in _SIDES for n in legs[side]["chain"]}
+    vals.update(fixed)
     vals.update(dict(zip(names, x)))
     return vals
+
+
+def _leg_mesh_gap(kin: _Kin, legs: dict, clouds: Dict[Tuple[str, str], np.ndarray], hs: Dict[str, float]) -> float:
+    """Smallest distance [m] between the left and the right leg's shank and foot meshes (their
+    surface samples) in the posture ``hs``."""
+    from scipy.spatial import cKDTree
+
+    kin.fk(hs)
+    W = {}
+    for side in _SIDES:
+        pts = []
+        for (s, link), P in clouds.items():
+            if s == side:
+                T = kin.link_pose(link)
+                pts.append(P @ T[:3, :3].T + T[:3, 3])
+        W[side] = np.vstack(pts)
+    return float(cKDTree(W["left"]).query(W["right"])[0].min())
 
 
 # ---------------------------------------------------------------------------------------------
@@ -352,13 +388,33 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
             raise RobotFitError(f"half_sitting: the waist height {H:.3f} m leaves the knees straight "
                                 f"(straight legs: {ground0:.3f} m)")
         hs = _solve_half_sitting(kin, legs, soles, H)
+    # Stance: the standing legs' meshes must leave room for spheres that hold them (up to 1 cm
+    # outside each mesh) and keep d_s + 1 cm (Talos' knees are 2.8 cm apart in its own stance):
+    # the hip rolls turn outward (ankle rolls back to flat soles) in 0.25 degree steps until the
+    # meshes are d_s + 1 cm + 2 x 1 cm apart, at most max_stance_roll_deg.
+    clouds = {}
+    for side in _SIDES:
+        for link in (legs[side]["shank_link"], legs[side]["foot_link"]):
+            mesh = (foot_meshes[side] if link == legs[side]["foot_link"] else link_mesh(tree, link)).mesh
+            clouds[(side, link)] = surface_samples(mesh, 0.01)
+    target_gap = settings.safety_distance + 0.01 + 2 * 0.01
+    gap0 = gap = _leg_mesh_gap(kin, legs, clouds, hs)
+    roll = 0.0
+    while gap < target_gap and roll < settings.max_stance_roll_deg - 1e-9:
+        roll += 0.25
+        hs = _solve_half_sitting(kin, legs, soles, H, math.radians(roll))
+        gap = _leg_mesh_gap(kin, legs, clouds, hs)
+    if gap < target_gap:
+        warnings.append(f"half-sitting: the legs' meshes are {gap:.3f} m apart, less than d_s + 3 cm = "
+                        f"{target_gap:.3f} m, even with the hip rolls {roll:.2f} deg out")
     if pitch_room(hs) < 10.0:
         warnings.append(f"half-sitting is {pitch_room(hs):.1f} deg from a pitch joint limit")
     kin.fk(hs)
     com = kin.com(hs)
     kin.fk(hs)
     facts = {"waist_height": H, "waist_height_source": H_source, "straight_leg_waist_height": ground0,
-             "com_height": float(com[2] + H)}
+             "com_height": float(com[2] + H), "hip_roll_out_deg": roll, "leg_mesh_gap": gap,
+             "leg_mesh_gap_hip_roll_0": gap0}
     for s in _SIDES:
         r = legs[s]["roles"]
         d = float(np.linalg.norm(kin.joint_pose(r["hip_pitch"])[:3, 3] - kin.joint_pose(r["ankle_pitch"])[:3, 3]))
@@ -406,6 +462,12 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
         if key.endswith("shank") and q["coverage_error"] > 0.010 + 1e-9:
             warnings.append(f"{key}: spheres need {q['coverage_error'] * 1000:.1f} mm of inflation to "
                             "hold the mesh (bound 10 mm)")
+        elif key.endswith("foot") and q["coverage_error"] > 0.010 + 1e-9:
+            warnings.append(f"{key}: spheres need {q['coverage_error'] * 1000:.1f} mm of inflation to "
+                            f"hold the mesh (bound 10 mm; {q['coverage_error_inside_edges'] * 1000:.1f} mm "
+                            "farther than 1 cm from the sole outline): the spheres stay inside the sole "
+                            f"seen from above, {q['sole_edge_uncovered']:.0%} of the samples at the sole "
+                            "edges are outside them")
         if q["volume_ratio"] > 2.0:
             warnings.append(f"{key}: sphere union volume {q['volume_ratio']:.2f}x the convex hull (bound 2x)")
 
@@ -463,7 +525,10 @@ def config_yaml(result: FitResult) -> str:
              f"# {os.path.basename(r['urdf'])} (format: docs/robot-config.md, walk-through: docs/robots.md).",
              f"# Half-sitting: waist {hsf['waist_height']:.3f} m above the soles ({hsf['waist_height_source']}),",
              f"# knees {hsf['right_knee_deg']:.1f} deg, COM {hsf['com_height']:.3f} m, leg-length margin "
-             f"{hsf['right_leg_length_margin']:.1%}, stance sphere distance {hsf['stance_min_sphere_distance']:.3f} m.",
+             f"{hsf['right_leg_length_margin']:.1%}, stance sphere distance {hsf['stance_min_sphere_distance']:.3f} m,",
+             f"# legs' meshes {hsf['leg_mesh_gap']:.3f} m apart" + (
+                 f" (hip rolls {hsf['hip_roll_out_deg']:.2f} deg out: {hsf['leg_mesh_gap_hip_roll_0']:.3f} m with "
+                 "the legs straight down)." if hsf["hip_roll_out_deg"] else "."),
              "# Spheres (coverage: inflation that holds every surface sample; volume: union / convex hull):"]
     for key, q in r["spheres"].items():
         extra = ""

@@ -253,8 +253,8 @@ def test_independent_checker_agrees(runs, name):
                                   if p.stem not in BASELINES and (LONG or p.stem in OPEN_LOOP)])
 def test_shipped_walk_stays_up_open_loop(runs, name):
     """Played open loop on stiff servos (legmotion simulate, default settings scaled to the robot):
-    measured max tilt 0.09 deg (G1 straight), 0.07 deg (G1 cross-legged), 0.20 deg (Talos
-    cross-legged), stance slip at most 2.1 mm; before the locked joints were held and G1's settings
+    measured max tilt 0.10 deg (G1 straight), 0.07 deg (G1 cross-legged), 0.20 deg (Talos
+    cross-legged), stance slip at most 2.4 mm; before the locked joints were held and G1's settings
     scaled, G1 straight walking fell at 1.69 s."""
     pytest.importorskip("mujoco")
     from legmotion.simulate import simulate_run

@@ -91,13 +91,14 @@ def test_sole_polygons_are_the_lowest_face_of_the_foot_not_the_contact_points(fi
 
 @pytest.mark.parametrize("robot", ["g1", "talos"])
 def test_sphere_quality_over_the_real_meshes(fits, robot):
-    """At most 4 spheres per link; union volume <= 2x the convex hull; feet inside their soles.
-
-    Coverage (every sample inside the spheres inflated by 10 mm) holds on G1's shanks and feet;
-    on Talos the bulky knee and ankle meshes cannot be held by 4 spheres that also keep the legs
-    d_s + 1 cm apart and stay inside the soles: the fit reports it (warnings) and it is asserted
-    here as measured (docs/robots.md).
-    """
+    """Issue 15 item 2, over the real meshes with samples the fit did not see (another seed, 4 per
+    5 mm square, plus the mesh vertices): at most 4 spheres per link; union volume at most 2x the
+    link's convex hull; every sample inside the spheres inflated by 10 mm on every shank and on
+    G1's feet; foot spheres inside their soles seen from above, the uncovered fraction at the sole
+    edges reported. Talos' feet cannot be held within 10 mm by 4 spheres that stay inside the sole
+    (a sphere whose disc stays inside a right-angled sole corner is (sqrt 2 - 1) r from it, so each
+    of the 4 corners of Talos' rectangular sole needs its own sphere of r <= 24 mm, and the sole's
+    middle is then 7 cm from every sphere): the fit says so in its warnings, asserted here."""
     res, _ = fits[robot]
     tree = load_urdf_tree(res.urdf_path)
     for key, q in res.report["spheres"].items():
@@ -119,19 +120,28 @@ def test_sphere_quality_over_the_real_meshes(fits, robot):
                 T = dict(tree.rigid_group(link))[res.config["legs"][side]["sole_frame"]]
             fp = Footprint(T, res.config["sole_polygon"][side])
         m = sphere_quality(P, S, float(mesh.convex_hull.volume), footprint=fp)
-        if robot == "g1":
-            assert m["volume_ratio"] <= QUALITY_VOLUME_RATIO, key
-            # the foot's coverage is limited by the rule that spheres stay inside the sole; the
-            # fit's own slack is 8 mm, the stated bound 10 mm (+ 0.5 mm for the independent samples)
-            assert m["coverage_error"] <= QUALITY_INFLATION + 0.0005, (key, m["coverage_error"])
-        else:  # every bound the fit could not meet is in its warnings
-            if m["volume_ratio"] > QUALITY_VOLUME_RATIO + 0.02:
-                assert any(key in w and "volume" in w for w in res.warnings), (key, m["volume_ratio"])
-            if not key.endswith("foot") and m["coverage_error"] > QUALITY_INFLATION + 0.0005:
-                assert any(key in w and "inflation" in w for w in res.warnings), (key, m["coverage_error"])
+        assert m["volume_ratio"] <= QUALITY_VOLUME_RATIO, (key, m["volume_ratio"])
+        if robot == "talos" and key.endswith("foot"):
+            assert m["coverage_error"] > QUALITY_INFLATION
+            assert any(key in w and "inside the sole" in w for w in res.warnings), res.warnings
+        else:
+            assert m["coverage_error"] <= QUALITY_INFLATION, (key, m["coverage_error"])
         if fp is not None:
             assert m["protrusion"] <= 1e-4, key
             assert 0.0 <= m["sole_edge_uncovered"] <= 1.0 and m["sole_edge_samples"] > 100
+            assert q["sole_edge_uncovered"] == pytest.approx(m["sole_edge_uncovered"], abs=0.1)  # reported
+    # in the half-sitting stance every left-right pair keeps d_s + 1 cm, measured on the loaded config
+    config, info = load_robot_config(fits[robot][1])
+    from legmotion.robot_check import check_robot
+
+    facts = check_robot(fits[robot][1], str(Path(fits[robot][1]).parent / "check"), walks=False, draw=False).facts
+    assert facts["stance_min_sphere_distance"] >= 0.03 + 0.01
+    hs = res.report["half_sitting"]
+    if robot == "talos":  # its knee meshes are 2.8 cm apart in the legs-down stance: widened
+        assert hs["leg_mesh_gap_hip_roll_0"] < 0.03 and hs["hip_roll_out_deg"] > 0
+        assert hs["leg_mesh_gap"] >= 0.03 + 0.01 + 0.02
+    else:
+        assert hs["hip_roll_out_deg"] == 0.0
 
 
 def test_half_sitting_is_flat_at_the_asked_height_and_keeps_the_legs_apart(tmp_path):

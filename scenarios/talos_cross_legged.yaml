@@ -8,4 +8,4 @@ footsteps:
   - {side: right, x: 0.28, y: -0.04}
   - {side: left,  x: 0.56, y: 0.04}
   - {side: right, x: 0.84, y: -0.04}
-  - {side: left,  x: 0.84, y: 0.085}     # back to a normal stance width
+  - {side: left,  x: 0.84, y: 0.13}      # back to the nominal stance width (0.17 m) beside the right sole

@@ -125,15 +125,9 @@ def _foot_trajectories(cols, report, footprints, path):
 
 
 def _knee_indices(joint_names: Sequence[str], roles: Optional[dict] = None) -> List[int]:
-    if roles:  # report.json's robot.joint_roles: {joint: {leg, role}}
-        by_role = [i for i, j in enumerate(joint_names) if (roles.get(j) or {}).get("role") == "knee"]
-        if by_role:
-            return by_role
-    named = [i for i, j in enumerate(joint_names) if "KNEE" in j.upper()]
-    if named:
-        return named
-    # Chain order hip yaw, hip roll, hip pitch, knee, ...: the knee is the 4th joint of each leg.
-    return [i for i in (3, 9) if i < len(joint_names)]
+    """The knees by role (report.json's robot.joint_roles: {joint: {leg, role}}), never by name or
+    position in the joint list; a report without roles draws no knee."""
+    return [i for i, j in enumerate(joint_names) if ((roles or {}).get(j) or {}).get("role") == "knee"]
 
 
 def _knee_velocity_ratio(cols, report, joint_names, vmax, path):
@@ -165,12 +159,12 @@ def _sphere_groups(report: dict) -> Tuple[List[int], List[int]]:
     """(knee pairs, foot pairs): indices of the collision pairs between the two shanks' spheres
     nearest the knee (two per shank), and between spheres on the two feet.
 
-    A sphere is on a shank when its link moves with the knee joint (the 4th joint of the leg
-    chain) and on a foot when its link moves with the ankle roll joint (the 6th)."""
+    A sphere is on a shank when its link moves with the knee joint and on a foot when its link
+    moves with an ankle joint (joints by role, report.json's robot.joint_roles; a report without
+    roles gives no group)."""
     robot = report.get("robot") or {}
     spheres = robot.get("collision_spheres") or []
     pairs = robot.get("collision_pairs") or []
-    names = robot.get("joint_names") or []
     by_name = {s["name"]: s for s in spheres}
     group = {}
     try:
@@ -186,24 +180,13 @@ def _sphere_groups(report: dict) -> Tuple[List[int], List[int]]:
                     joint_group[model.getJointId(j)] = ("shank", leg)
                 elif r["role"] in ("ankle_pitch", "ankle_roll"):
                     joint_group[model.getJointId(j)] = ("foot", leg)
-        else:
-            for leg in (0, 6):
-                if leg + 5 < len(names):
-                    joint_group[model.getJointId(names[leg + 3])] = ("shank", leg)
-                    joint_group[model.getJointId(names[leg + 5])] = ("foot", leg)
         for s in spheres:
             if model.existFrame(s["link"]):
                 g = joint_group.get(model.frames[model.getFrameId(s["link"])].parentJoint)
                 if g:
                     group[s["name"]] = g
-    except Exception:  # noqa: BLE001 - fall back on the names
-        for s in spheres:
-            low = s["name"].lower()
-            leg = 0 if low.startswith("r") else 6
-            if "shank" in low or "knee" in low:
-                group[s["name"]] = ("shank", leg)
-            elif "foot" in low or "heel" in low or "toe" in low:
-                group[s["name"]] = ("foot", leg)
+    except Exception:  # noqa: BLE001 - no URDF or no Pinocchio: no groups (the figure keeps its minimum)
+        group = {}
     knee_spheres = set()
     for leg in (0, 6):
         shank = [n for n, g in group.items() if g == ("shank", leg)]

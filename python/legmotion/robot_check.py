@@ -191,7 +191,7 @@ def _draw(m: _Model, config, info, path: str) -> str:
         names = sorted((m.role[(s, r)] for r in roles), key=m.model.getJointId)
         chains[s] = [np.zeros(3)] + [m.joint(n)[:3, 3] for n in names] + [T_sole[s][:3, 3]]
     joints = np.array([m.data.oMi[i].translation for i in range(2, m.model.njoints)]) + shift
-    spheres = [(m.sphere_world(s) + shift, s["radius"], s.get("leg") or ("left" if s["name"].startswith("l") else "right"))
+    spheres = [(m.sphere_world(s) + shift, s["radius"], s.get("leg"))  # the loader's leg of the sphere's link
                for s in info["collision_spheres"]]
     polys = _polygons(info)
     soles = {}

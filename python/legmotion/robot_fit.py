@@ -446,13 +446,14 @@ def fit_robot(urdf: str, settings: FitSettings = FitSettings(), out_dir: Optiona
                                     "center": [round(float(v), 4) for v in s.center],
                                     "radius": round(float(s.radius), 4)})
 
-    # stance distances between left and right spheres
+    # stance distances between left and right spheres (each sphere's leg: the leg of its link)
     W = {}
+    leg_of = {legs[s][k]: s for s in _SIDES for k in ("shank_link", "foot_link")}
     for sp in spheres_cfg:
         T = kin.link_pose(sp["link"])
-        W[sp["name"]] = (T[:3, :3] @ np.array(sp["center"]) + T[:3, 3], sp["radius"])
-    lefts = [n for n in W if n.startswith("l_")]
-    rights = [n for n in W if n.startswith("r_")]
+        W[sp["name"]] = (T[:3, :3] @ np.array(sp["center"]) + T[:3, 3], sp["radius"], leg_of[sp["link"]])
+    lefts = [n for n in W if W[n][2] == "left"]
+    rights = [n for n in W if W[n][2] == "right"]
     dmin = min(np.linalg.norm(W[a][0] - W[b][0]) - W[a][1] - W[b][1] for a in lefts for b in rights)
     facts["stance_min_sphere_distance"] = float(dmin)
     if dmin < settings.safety_distance + 0.01:

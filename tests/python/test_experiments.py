@@ -22,9 +22,10 @@ REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((REPO / "scenarios").glob("*.yaml"))
 CHECK_RUN = (REPO / ".." / "shared" / "tools" / "check_run.py").resolve()
 EXPECTED_FAILURE = {"deeply_cross_legged_conventional"}
-BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional"}
+BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional",
+             "talos_cross_legged_conventional"}
 # baselines whose feet collide by design (check_run.py --expect-collision)
-COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional"}
+COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional", "talos_cross_legged_conventional"}
 # Open-loop playback in MuJoCo (issue 12 item 4: every shipped robot stays up on its walks): by
 # default the walks of the robots beyond hrp2like that test_simulate.py does not play already
 # (hrp2like: a two-step walk there; Talos straight walking there); LEGMOTION_LONG=1 plays every

@@ -644,3 +644,23 @@ def test_check_reports_spec_fixed_foot_spheres_as_documented_warnings(tmp_path):
     bad = check_robot(str(write(tmp_path, doc)), str(tmp_path / "bad"), walks=False, draw=False)
     assert not bad.passed
     assert sum("sticks out of the" in f for f in bad.failures) == 4
+
+
+def test_figures_group_knees_and_spheres_by_role_not_by_name_or_position():
+    """Issue 12 item 1: the figures find G1's knees (its hip is pitch-roll-yaw from the pelvis
+    down) by role, and spheres renamed to names that say nothing keep their shank / foot groups
+    (the joints that move their links, by role)."""
+    from legmotion.figures import _knee_indices, _sphere_groups
+
+    _, info = load_robot_config("g1")
+    robot = {k: info[k] for k in ("urdf", "joint_names", "joint_roles", "collision_spheres", "collision_pairs")}
+    knees = _knee_indices(robot["joint_names"], robot["joint_roles"])
+    assert [robot["joint_names"][i] for i in knees] == ["right_knee_joint", "left_knee_joint"]
+    groups = _sphere_groups({"robot": robot})
+    rename = {s["name"]: f"s{k}" for k, s in enumerate(robot["collision_spheres"])}
+    renamed = dict(robot, collision_spheres=[dict(s, name=rename[s["name"]]) for s in robot["collision_spheres"]],
+                   collision_pairs=[[rename[a], rename[b]] for a, b in robot["collision_pairs"]])
+    assert _sphere_groups({"robot": renamed}) == groups
+    knee_pairs, foot_pairs = groups
+    assert len(knee_pairs) == 4 and len(foot_pairs) == 16  # 2 x 2 knee spheres, 4 x 4 foot spheres
+    assert _knee_indices(robot["joint_names"], None) == []  # no roles: nothing guessed from names

@@ -88,6 +88,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="with --closed-loop: a rigid box HEIGHT [m] tall under footstep STEP's "
                           "landing (e.g. 2:0.005)")
     sim.add_argument("--figures", action="store_true", help="with --closed-loop: draw the figures")
+    sim.add_argument("--controller", choices=("pass_through", "stabilizer"), default="pass_through",
+                     help="with --closed-loop: the controller between generator and servos "
+                          "(default pass_through: open loop; stabilizer: docs/stabilizer.md)")
+    sim.add_argument("--stabilizer-set", metavar="NAME=VALUE", action="append", default=[],
+                     help="with --controller stabilizer: override one StabilizerSettings field "
+                          "(repeatable, e.g. foot_damping=false)")
     sim.add_argument("--quiet", "-q", action="store_true", help="with --closed-loop: no summary")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the whole run)")
     sim.add_argument("--kp", type=float, default=1e5, help="servo stiffness [N m/rad] (default 1e5)")
@@ -199,8 +205,19 @@ def _closed_loop(args) -> int:
         if args.bump:
             step, _, height = args.bump.partition(":")
             sim.bumps = [bump_under_step(scenario, int(step), float(height or 0.005))]
+        stab = {}
+        for item in args.stabilizer_set:
+            name, eq, value = item.partition("=")
+            if not eq:
+                raise ValueError(f"--stabilizer-set: expected NAME=VALUE, got {item!r}")
+            low = value.strip().lower()
+            stab[name.strip()] = (low in ("1", "true", "yes", "on")) if low in (
+                "0", "1", "true", "false", "yes", "no", "on", "off") else float(value)
         settings = ClosedLoopSettings(simulation=sim, duration=args.duration,
-                                      noise={"enabled": False} if args.no_noise else {})
+                                      noise={"enabled": False} if args.no_noise else {},
+                                      stabilizer=stab)
+        if stab and args.controller != "stabilizer":
+            raise ValueError("--stabilizer-set: only with --controller stabilizer")
         sim.validate()
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")
@@ -209,10 +226,13 @@ def _closed_loop(args) -> int:
         sys.stderr.write(f"{' '.join(str(e).split())}\n")
         return EXIT_REFUSED
     try:
-        result = run_closed_loop(scenario, args.out, settings=settings, progress=not args.quiet,
-                                 figures=args.figures)
+        result = run_closed_loop(scenario, args.out, controller=args.controller, settings=settings,
+                                 progress=not args.quiet, figures=args.figures)
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")
+        return EXIT_REFUSED
+    except ValueError as e:  # a stabilizer setting refused
+        sys.stderr.write(f"{' '.join(str(e).split())}\n")
         return EXIT_REFUSED
     if not args.quiet:
         sm = result.report["simulation"]["metrics"]

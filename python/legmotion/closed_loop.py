@@ -41,7 +41,7 @@ from legmotion.simulate import (SIDES, PhysicsLog, RunTrajectory, SimulationSett
                                 initial_state)
 
 __all__ = ["ClosedLoopSettings", "ClosedLoopResult", "run_closed_loop", "noise_settings",
-           "NOISE_DEFAULTS", "extra_columns"]
+           "NOISE_DEFAULTS", "extra_columns", "stabilizer_settings"]
 
 #: Sensor noise defaults (standard deviation per 5 ms sample; docs/simulation.md).
 NOISE_DEFAULTS: Dict[str, Any] = {
@@ -65,6 +65,9 @@ class ClosedLoopSettings:
     #: Readings of the robot at rest before t = 0 (the simulation's initial state), through the
     #: same sensor noise, on which the estimator calibrates the gyro bias and the tilt [s].
     calibration_time: float = 5.0
+    #: Overrides of the ``StabilizerSettings`` fields (docs/stabilizer.md) for
+    #: ``controller="stabilizer"``, e.g. ``{"foot_damping": False}``.
+    stabilizer: Dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -96,6 +99,22 @@ def noise_settings(core, overrides: Dict[str, Any]):
                 (int(v) if k == "seed" else float(v)))
     s.validate()
     return s
+
+
+def stabilizer_settings(core, overrides: Dict[str, Any]):
+    """A ``StabilizerSettings`` with the defaults of docs/stabilizer.md and ``overrides``
+    (unknown names are refused)."""
+    st = core.StabilizerSettings()
+    for k, v in overrides.items():
+        if k.startswith("_") or not hasattr(st, k):
+            raise ValueError(f"stabilizer.{k}: unknown setting")
+        setattr(st, k, type(getattr(st, k))(v))
+    st.validate()
+    return st
+
+
+def _settings_dict(st) -> Dict[str, Any]:
+    return {k: getattr(st, k) for k in dir(st) if not k.startswith("_") and not callable(getattr(st, k))}
 
 
 def extra_columns(joint_names) -> List[str]:
@@ -188,7 +207,9 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
                     figures: bool = False) -> ClosedLoopResult:
     """Runs ``scenario`` (a :class:`Scenario` or a scenario file) closed loop and, when
     ``out_dir`` is given, writes the run folder. ``controller``: a ``legmotion.Controller``
-    (C++ or a Python subclass), or ``"pass_through"`` (None)."""
+    (C++ or a Python subclass), ``"pass_through"`` (None), ``"stabilizer"`` (the
+    :class:`legmotion.Stabilizer` of docs/stabilizer.md with ``settings.stabilizer``), or a
+    callable that takes the ``PatternGenerator`` and returns a controller."""
     from legmotion import run as runmod
     import mujoco
 
@@ -217,8 +238,12 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     cls.contact = cs
     if controller is None or controller == "pass_through":
         controller = core.PassThroughController()
+    elif controller == "stabilizer":
+        controller = core.Stabilizer(gen, stabilizer_settings(core, settings.stabilizer))
     elif isinstance(controller, str):
-        raise ValueError(f"controller: unknown {controller!r} (pass_through)")
+        raise ValueError(f"controller: unknown {controller!r} (pass_through, stabilizer)")
+    elif callable(controller) and not isinstance(controller, core.Controller):
+        controller = controller(gen)
     loop = core.ControlLoop(gen, cls, controller)
     sensor_model = core.SensorModel(noise_settings(core, settings.noise))
 
@@ -459,6 +484,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     ft_zmp_err = _ft_zmp_error(cols, n, sim.ft_in_sole["left"])
     closed = {
         "controller": controller.name(),
+        "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else None,
         "noise": ({"enabled": False} if settings.noise.get("enabled", True) is False else
                   {**NOISE_DEFAULTS, **settings.noise}),
         "sensor_delay_cycles": 1,

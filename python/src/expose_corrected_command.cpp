@@ -21,8 +21,8 @@ void expose_corrected_command(nb::module_& m) {
            nb::arg("other_sole_tilt") = Eigen::Vector2d::Zero().eval())
       .def_rw("waist_offset", &GeneratorCorrections::waist_offset, "[m] world axes")
       .def_rw("support_tilt", &GeneratorCorrections::support_tilt, "[rad] roll, pitch of S")
-      .def_rw("other_sole_offset", &GeneratorCorrections::other_sole_offset, "[m] S axes, double support")
-      .def_rw("other_sole_tilt", &GeneratorCorrections::other_sole_tilt, "[rad] double support")
+      .def_rw("other_sole_offset", &GeneratorCorrections::other_sole_offset, "[m] S axes, the other sole (held or swinging)")
+      .def_rw("other_sole_tilt", &GeneratorCorrections::other_sole_tilt, "[rad] the other sole (held or swinging)")
       .def("validate", &GeneratorCorrections::validate);
 
   nb::class_<CommandSettings>(m, "CommandSettings", "Rate limits of the corrections.")

@@ -97,7 +97,7 @@ CorrectedCommand::CorrectedCommand(const RobotModel& model, const LegQpSettings&
 CorrectedCommand::~CorrectedCommand() = default;
 
 const CommandOutput& CorrectedCommand::update(const LegQpInput& reference, Side support,
-                                              const Eigen::Isometry3d& support_world, bool double_support) {
+                                              const Eigen::Isometry3d& support_world, bool /*double_support*/) {
   const auto t0 = std::chrono::steady_clock::now();
   out_.active = true;
   if (support != kin_support_) {  // the generator moved its frame to the other sole
@@ -105,11 +105,9 @@ const CommandOutput& CorrectedCommand::update(const LegQpInput& reference, Side 
     kin_support_ = support;
   }
   // Rate-limited corrections (no jump in the command) and their rates as feed-forward.
-  GeneratorCorrections target = requested_;
-  if (!double_support) {  // the other sole swings: its offsets return to zero
-    target.other_sole_offset.setZero();
-    target.other_sole_tilt.setZero();
-  }
+  // The other sole's corrections apply whether it is held (double support) or swings (single
+  // support: a stabilizer's landing admittance); a controller returns them to zero in the air.
+  const GeneratorCorrections& target = requested_;
   const double dp = settings_.max_offset_rate * dt_, dr = settings_.max_tilt_rate * dt_;
   const Eigen::Vector3d v_waist = approach<3>(applied_.waist_offset, target.waist_offset, dp, dt_);
   const Eigen::Vector2d r_tilt = approach<2>(applied_.support_tilt, target.support_tilt, dr, dt_);
@@ -125,7 +123,7 @@ const CommandOutput& CorrectedCommand::update(const LegQpInput& reference, Side 
   in_.q = out_.q;
   in_.waist.pose.translation() += Rs.transpose() * applied_.waist_offset;
   in_.waist.velocity.head<3>() += Rs.transpose() * v_waist;
-  if (double_support) {
+  {
     const Eigen::Matrix3d Ro = tilt_rotation(applied_.other_sole_tilt);
     const Eigen::Matrix3d R_other = in_.swing_sole.pose.linear();
     in_.swing_sole.pose.translation() += applied_.other_sole_offset;

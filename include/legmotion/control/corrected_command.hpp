@@ -6,8 +6,8 @@
 // same joint and collision dampers evaluated at q_c, on the corrected tasks, every task expressed
 // in the tilted support frame S_c = S R_t:
 //   waist:       R_t^T (p_waist + R_S^T d_waist),   R_t^T R_waist        (d_waist: world offset)
-//   other sole:  R_t^T (p_other + d_other),         R_t^T R_other R_o   (double support only)
-//   swing sole:  R_t^T p_swing,                     R_t^T R_swing       (single support)
+//   other sole:  R_t^T (p_other + d_other),         R_t^T R_other R_o   (held in double support,
+//                                                                         or swinging in single support)
 // with R_t = R_x(tilt_roll) R_y(tilt_pitch) about the support sole origin. The velocities rotate
 // the same way and get the corrections' own rates as feed-forward. Corrections are rate limited
 // (max_offset_rate, max_tilt_rate), so a step request becomes a ramp and the command has no jump;
@@ -29,8 +29,10 @@ class RobotModel;
 struct GeneratorCorrections {
   Eigen::Vector3d waist_offset = Eigen::Vector3d::Zero();       ///< [m] world axes, added to the waist (COM) target
   Eigen::Vector2d support_tilt = Eigen::Vector2d::Zero();       ///< [rad] roll, pitch of the support sole frame S
-  Eigen::Vector3d other_sole_offset = Eigen::Vector3d::Zero();  ///< [m] S axes, the other sole held in double support
-  Eigen::Vector2d other_sole_tilt = Eigen::Vector2d::Zero();    ///< [rad] roll, pitch of that sole (double support)
+  /// [m] S axes: the other sole, held in double support or swinging in single support (a
+  /// controller returns it to zero in the air; a stabilizer uses it for landing admittance)
+  Eigen::Vector3d other_sole_offset = Eigen::Vector3d::Zero();
+  Eigen::Vector2d other_sole_tilt = Eigen::Vector2d::Zero();    ///< [rad] roll, pitch of that sole
   /// Finite; |offsets| <= 0.1 m, |tilts| <= 0.2 rad. Throws InvalidArgument naming the field.
   void validate() const;
 };
@@ -67,7 +69,8 @@ class CorrectedCommand {
   void set_corrections(const GeneratorCorrections& c) { requested_ = c; }
   const GeneratorCorrections& requested() const { return requested_; }
   /// One cycle, given the tasks the reference QP tracked this cycle (in S) and the frame S.
-  /// Allocation-free.
+  /// Allocation-free. (`double_support` is kept for the callers; every correction applies in
+  /// both phases.)
   const CommandOutput& update(const LegQpInput& reference, Side support, const Eigen::Isometry3d& support_world,
                               bool double_support);
   const CommandOutput& output() const { return out_; }

@@ -462,6 +462,12 @@ def print_table(r: Dict) -> None:
                           for k in ("estimation_us", "controller_us", "corrected_command_us",
                                     "generator_step_us", "cycle_us"))
               + f"; allocations {cl['allocations']} over {cl['allocation_cycles']} cycles")
+        st = cl.get("stabilizer")
+        if st:
+            print("  with the stabilizer (docs/stabilizer.md) [us] (median / p99 / max): "
+                  + "; ".join(f"{k[:-3]} {st[k]['median']:.2f} / {st[k]['p99']:.2f} / {st[k]['max']:.1f}"
+                              for k in ("controller_us", "corrected_command_us", "cycle_us"))
+                  + f"; allocations {st['allocations']} over {st['allocation_cycles']} cycles")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 // (BaseEstimator, ContactEstimator), the controller, the corrected command (the second QP of
 // corrected_command.hpp) and the whole ControlLoop::cycle including PatternGenerator::step, on
 // a straight hrp2like walk with synthetic sensor readings (through SensorModel, noise on), and
-// the heap allocations per cycle. Prints JSON on stdout.
+// the heap allocations per cycle; with the pass-through controller, then with the stabilizer
+// (docs/stabilizer.md, "stabilizer" in the output). Prints JSON on stdout.
 //
 // Usage: bench_control_loop [--passes N]
 #define LEGMOTION_ALLOCATION_COUNTER_NO_TEST
@@ -17,6 +18,7 @@
 #include "fixtures/hrp2like.hpp"
 #include "legmotion/control/control_loop.hpp"
 #include "legmotion/control/sensor_model.hpp"
+#include "legmotion/control/stabilizer.hpp"
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/pattern_generator.hpp"
 
@@ -72,35 +74,49 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--passes" && i + 1 < argc) passes = std::atoi(argv[++i]);
   }
-  std::vector<double> est, ctrl, gen_us, cmd_us, total;
-  long alloc = 0, cycles_counted = 0;
-  for (int p = 0; p < passes; ++p) {
-    PatternGenerator g = straight_walk(8);
-    ControlLoop loop(g);
-    SensorModel noise;
-    Sensors truth, reading;
-    const double mass = g.model().total_mass();
-    int k = 0;
-    while (!g.finished()) {
-      synthetic(g.output(), mass, truth);
-      noise.apply(truth, reading);
-      const bool count = k >= 20;
-      if (count) legmotion::testing::start_counting_allocations();
-      const CommandOutput& c = loop.cycle(reading);
-      if (count) {
-        const auto n = legmotion::testing::stop_counting_allocations();
-        alloc += n.total();
-        ++cycles_counted;
+  struct Run {
+    std::vector<double> est, ctrl, gen_us, cmd_us, total;
+    long alloc = 0, cycles_counted = 0;
+  };
+  auto run = [&](bool stabilizer, Run& R) {
+    for (int p = 0; p < passes; ++p) {
+      PatternGenerator g = straight_walk(8);
+      Stabilizer stab(g);
+      ControlLoop loop(g, ControlLoopSettings{}, stabilizer ? &stab : nullptr);
+      SensorModel noise;
+      Sensors truth, reading;
+      const double mass = g.model().total_mass();
+      int k = 0;
+      while (!g.finished()) {
+        synthetic(g.output(), mass, truth);
+        noise.apply(truth, reading);
+        const bool count = k >= 20;
+        if (count) legmotion::testing::start_counting_allocations();
+        const CommandOutput& c = loop.cycle(reading);
+        if (count) {
+          const auto n = legmotion::testing::stop_counting_allocations();
+          R.alloc += n.total();
+          ++R.cycles_counted;
+        }
+        const ControlLoopTimes& t = loop.times();
+        R.est.push_back(t.estimation);
+        R.ctrl.push_back(t.controller);
+        R.gen_us.push_back(t.generator - c.time_us);
+        R.cmd_us.push_back(c.time_us);
+        R.total.push_back(t.total);
+        ++k;
       }
-      const ControlLoopTimes& t = loop.times();
-      est.push_back(t.estimation);
-      ctrl.push_back(t.controller);
-      gen_us.push_back(t.generator - c.time_us);
-      cmd_us.push_back(c.time_us);
-      total.push_back(t.total);
-      ++k;
     }
-  }
+  };
+  Run plain, stab;
+  run(false, plain);
+  run(true, stab);
+  std::vector<double>& est = plain.est;
+  std::vector<double>& ctrl = plain.ctrl;
+  std::vector<double>& gen_us = plain.gen_us;
+  std::vector<double>& cmd_us = plain.cmd_us;
+  std::vector<double>& total = plain.total;
+  const long alloc = plain.alloc + stab.alloc, cycles_counted = plain.cycles_counted;
   auto js = [](const char* name, const Stats& s, bool comma) {
     std::printf("  \"%s\": {\"median\": %.3f, \"p99\": %.3f, \"max\": %.3f}%s\n", name, s.median, s.p99, s.max,
                 comma ? "," : "");
@@ -111,7 +127,15 @@ int main(int argc, char** argv) {
   js("controller_us", stats(ctrl), true);
   js("corrected_command_us", stats(cmd_us), true);
   js("generator_step_us", stats(gen_us), true);
-  js("cycle_us", stats(total), false);
-  std::printf("}\n");
+  js("cycle_us", stats(total), true);
+  std::printf("  \"stabilizer\": {\n    \"cycles\": %zu, \"allocations\": %ld, \"allocation_cycles\": %ld,\n",
+              stab.total.size(), stab.alloc, stab.cycles_counted);
+  std::printf("  ");
+  js("controller_us", stats(stab.ctrl), true);
+  std::printf("  ");
+  js("corrected_command_us", stats(stab.cmd_us), true);
+  std::printf("  ");
+  js("cycle_us", stats(stab.total), false);
+  std::printf("  }\n}\n");
   return alloc == 0 ? 0 : 1;
 }

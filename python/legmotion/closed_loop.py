@@ -41,7 +41,8 @@ from legmotion.simulate import (SIDES, PhysicsLog, RunTrajectory, SimulationSett
                                 initial_state)
 
 __all__ = ["ClosedLoopSettings", "ClosedLoopResult", "run_closed_loop", "noise_settings",
-           "NOISE_DEFAULTS", "extra_columns", "stabilizer_settings"]
+           "NOISE_DEFAULTS", "extra_columns", "stabilizer_settings",
+           "zmp_tracking", "landing_error"]
 
 #: Sensor noise defaults (standard deviation per 5 ms sample; docs/simulation.md).
 NOISE_DEFAULTS: Dict[str, Any] = {
@@ -507,6 +508,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "zmp_tracking": zmp_tracking(cols, sc),
         "contact_events": touchdowns,
         "touchdown_timing": _touchdown_timing(touchdowns, data, sc),
+        "landing_error": landing_error(cols, footprints, sc),
     }
     # The verdict: the generator's in-process checks (output-format.md), the fall as a stop.
     from legmotion.recorder import _verdict
@@ -660,6 +662,34 @@ def zmp_tracking(cols, scenario) -> Dict[str, Any]:
         return {"rms": None, "p99": None, "max": None, "from": t0, "to": t1, "samples": 0}
     return {"rms": float(np.sqrt(np.mean(err ** 2))), "p99": float(np.percentile(err, 99)),
             "max": float(np.max(err)), "from": t0, "to": t1, "samples": int(err.size)}
+
+
+def landing_error(cols, footprints, scenario) -> Dict[str, Any]:
+    """Where each simulated sole stands against its realized footprint (``footprints.json``):
+    the ground-truth sole at the end of the double support after its landing, horizontal
+    distance [m] and yaw [deg]; the largest of each (None when no step landed)."""
+    t = np.asarray(cols["t"], dtype=float)
+    per, dmax, ymax = [], None, None
+    for fp in footprints:
+        i = int(fp["step"])
+        if not fp.get("landed") or i >= len(scenario.footsteps):
+            continue
+        st = scenario.footsteps[i]
+        te = scenario.landing_time(i) + st.double_support
+        k = int(np.argmin(np.abs(t - te)))
+        if abs(t[k] - te) > 0.01:
+            continue
+        p = "lsole" if fp["side"] == "left" else "rsole"
+        q = np.array([cols[f"gt_{p}_{a}"][k] for a in ("qx", "qy", "qz", "qw")], dtype=float)
+        R = _quat_xyzw_to_R(q)
+        yaw = math.degrees(math.atan2(R[1, 0], R[0, 0]))
+        rz = fp["realized"]
+        d = float(math.hypot(cols[f"gt_{p}_x"][k] - rz["x"], cols[f"gt_{p}_y"][k] - rz["y"]))
+        dy = float(abs((yaw - rz["yaw_deg"] + 180.0) % 360.0 - 180.0))
+        per.append({"step": i, "distance": d, "yaw_deg": dy})
+        dmax = d if dmax is None else max(dmax, d)
+        ymax = dy if ymax is None else max(ymax, dy)
+    return {"max_distance": dmax, "max_yaw_deg": ymax, "steps": per}
 
 
 def _stats(x) -> Dict[str, Optional[float]]:

@@ -75,10 +75,14 @@ class SimulationSettings:
     # Rigid boxes on the ground, each {"x", "y", "yaw_deg", "length", "width", "height"} [m]: a
     # bump under a landing makes that foot touch down early (docs/simulation.md).
     bumps: List[Dict[str, float]] = field(default_factory=list)
+    # The mass and inertia of every body that no leg joint moves (the waist and the upper body)
+    # scaled by this in the simulation only: a robot heavier than the model the generator and
+    # the controller believe (the robustness table of docs/simulation.md).
+    upper_body_mass_scale: float = 1.0
 
     def validate(self) -> None:
         positive = ("kp", "armature", "timestep", "friction", "contact_timeconst",
-                    "contact_dampratio", "foot_height", "fall_tilt_deg")
+                    "contact_dampratio", "foot_height", "fall_tilt_deg", "upper_body_mass_scale")
         for name in positive:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
@@ -293,6 +297,16 @@ def build_model(urdf: str, joint_names: Sequence[str], sole_frames: Dict[str, st
 
     model = spec.compile()
     jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joint_names]
+    if settings.upper_body_mass_scale != 1.0:
+        leg_bodies = {int(model.jnt_bodyid[j]) for j in jid}
+        for b in range(1, model.nbody):
+            a, in_leg = b, False
+            while a > 0 and not in_leg:
+                in_leg = a in leg_bodies
+                a = int(model.body_parentid[a])
+            if not in_leg:
+                model.body_mass[b] *= settings.upper_body_mass_scale
+                model.body_inertia[b] *= settings.upper_body_mass_scale
     aid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"servo_{n}")
            for n in joint_names]
     return SimulationModel(

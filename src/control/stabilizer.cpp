@@ -25,6 +25,59 @@ Eigen::Vector2d project_inside(const ConvexPolygon& P, const Eigen::Vector2d& p,
   return P.closest_boundary_point(p) - margin * P.edge_normal(e);
 }
 
+// p projected into the convex hull of `pts` (n <= 64) shrunk by `margin`, allocation-free
+// (Andrew's monotone chain into a stack array; the same edge rule as project_inside).
+Eigen::Vector2d project_into_hull(Eigen::Vector2d* pts, int n, const Eigen::Vector2d& p, double margin) {
+  std::sort(pts, pts + n, [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  Eigen::Vector2d H[130];
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    while (k >= 2 && cross(H[k - 2], H[k - 1], pts[i]) <= 0.0) --k;
+    H[k++] = pts[i];
+  }
+  for (int i = n - 2, t = k + 1; i >= 0; --i) {
+    while (k >= t && cross(H[k - 2], H[k - 1], pts[i]) <= 0.0) --k;
+    H[k++] = pts[i];
+  }
+  const int m = k - 1;  // CCW, H[m] == H[0]
+  if (m < 3) return p;
+  // signed distance: max over edges of the outward offset; closest edge point
+  double best = -1e300;
+  int be = 0;
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector2d d = H[i + 1] - H[i];
+    const Eigen::Vector2d nrm = Eigen::Vector2d(d.y(), -d.x()).normalized();  // outward (CCW)
+    const double off = (p - H[i]).dot(nrm);
+    if (off > best) {
+      best = off;
+      be = i;
+    }
+  }
+  bool inside = best <= -margin;
+  if (inside) return p;
+  // the nearest point of the boundary, then `margin` inward along that edge's normal
+  double dmin = 1e300;
+  Eigen::Vector2d q = p, nq = Eigen::Vector2d::Zero();
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector2d a = H[i], d = H[i + 1] - H[i];
+    const double t = std::max(0.0, std::min(1.0, (p - a).dot(d) / d.squaredNorm()));
+    const Eigen::Vector2d c = a + t * d;
+    const double dist = (p - c).squaredNorm();
+    if (dist < dmin) {
+      dmin = dist;
+      q = c;
+      nq = Eigen::Vector2d(d.y(), -d.x()).normalized();
+    }
+  }
+  (void)be;
+  return q - margin * nq;
+}
+
 }  // namespace
 
 void StabilizerSettings::validate() const {
@@ -83,7 +136,9 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
   Side sup = ref.support;
   bool ds = ref.double_support;
   const PhaseInfo::Kind kind = ref.phase.kind;
-  if (ds && kind != PhaseInfo::Kind::FinalDouble && ref.t + dt >= ref.phase.t_end - 1e-9) {
+  if (!ds && kind == PhaseInfo::Kind::Single && ref.t + dt >= ref.phase.t_end - 1e-9) {
+    ds = true;  // the swinging sole lands: double support, the frame stays
+  } else if (ds && kind != PhaseInfo::Kind::FinalDouble && ref.t + dt >= ref.phase.t_end - 1e-9) {
     const int next = kind == PhaseInfo::Kind::InitialDouble ? 0 : ref.phase.step + 1;
     const FootstepPlan& plan = generator_.plan();
     if (next >= 0 && static_cast<std::size_t>(next) < plan.size()) {
@@ -156,7 +211,7 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     int n = 0;
     for (int i = 0; i < 2; ++i)
       for (int k = 0; k < foot[i].size(); ++k) pts[n++] = foot[i].vertex(k);
-    pd = project_inside(ConvexPolygon::from_points(pts, n), pd, s.polygon_margin);
+    pd = project_into_hull(pts, n, pd, s.polygon_margin);
   } else {
     pd = project_inside(foot[is], pd, s.polygon_margin);
   }
@@ -177,7 +232,10 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     }
     alpha[0] = dist[0] + dist[1] > 1e-9 ? dist[1] / (dist[0] + dist[1]) : 0.5;
     alpha[1] = 1.0 - alpha[0];
-    if (!s.distribution) target_world[0] = target_world[1] = pd;
+    if (!s.distribution) {  // no distribution: both feet aim at p_d and share the load evenly
+      target_world[0] = target_world[1] = pd;
+      alpha[0] = alpha[1] = 0.5;
+    }
   } else {
     alpha[is] = 1.0;
   }

@@ -67,15 +67,15 @@ struct StabilizerSettings {
   double com_velocity_cutoff = 20.0;  ///< [Hz] first-order low-pass of the kinematic COM velocity
   double polygon_margin = 0.01;   ///< [m] p_d and p_i* stay this far inside the soles
   // ---- (3) distribution and (4) foot damping
-  bool distribution = true;       ///< off: in double support every loaded foot aims at p_d itself
+  bool distribution = true;       ///< off: in double support both feet aim at p_d, f_i* = F / 2
   bool foot_damping = true;
-  double cop_damping = 2000.0;    ///< D [N m s/rad] (docs/stabilizer.md: scaled to the stiffness)
+  double cop_damping = 3000.0;    ///< D [N m s/rad] (docs/stabilizer.md: scaled to the ankle and contact stiffness)
   double tilt_time_constant = 1.0;  ///< T [s]
   double max_tilt = 0.05;         ///< [rad]
   double min_force = 30.0;        ///< [N] below this a foot's CoP is not used
   // ---- (5) force difference and landing admittance
   bool force_difference = true;
-  double force_damping = 4.0e4;   ///< D_z [N s/m] on the height difference
+  double force_damping = 6.0e4;   ///< D_z [N s/m] on the height difference
   double height_time_constant = 1.0;  ///< T_z [s]
   bool landing_admittance = true;
   double landing_damping = 4.0e4;     ///< D_l [N s/m]

@@ -30,12 +30,14 @@ constexpr double kWeight = 58.0 * 9.81;
 
 // Readings of a robot that follows its reference exactly, its waist tilted by `pitch` about the
 // world y axis; each loaded foot carries `share` of the weight with its CoP at `cop` (sole frame).
-Sensors readings(const CycleOutput& o, double pitch, const Eigen::Vector2d cop[2], const double share[2]) {
+Sensors readings(const CycleOutput& o, double pitch, const Eigen::Vector2d cop[2], const double share[2],
+                 double pitch_rate = 0.0) {
   Sensors s;
   s.t = o.t;
   s.q = o.q;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() * o.waist.linear();
   s.accelerometer = R.transpose() * Eigen::Vector3d(0, 0, 9.81);
+  s.gyro = R.transpose() * Eigen::Vector3d(0, pitch_rate, 0);
   const double h = 0.105;
   for (int i = 0; i < 2; ++i) {
     const double fz = share[i] * kWeight;
@@ -46,26 +48,30 @@ Sensors readings(const CycleOutput& o, double pitch, const Eigen::Vector2d cop[2
   return s;
 }
 
-// The reference's own load: the planned ZMP on the loaded feet (shares from the ZMP's position).
-Sensors nominal(const CycleOutput& o, double pitch = 0.0) {
+// The point of the hrp2like sole rectangle (x in [-0.077, 0.14], |y| <= 0.069, sole frame) nearest
+// to p, 1 cm inside (the stabilizer's default margin).
+Eigen::Vector2d clip_to_sole(const Eigen::Vector2d& p) {
+  return Eigen::Vector2d(std::min(0.13, std::max(-0.067, p.x())), std::min(0.059, std::max(-0.059, p.y())));
+}
+
+// The reference's own load: zmp_ref on the loaded feet, shared as the stabilizer's distribution
+// shares it (each foot's point nearest to it, the load by the distances to those points).
+Sensors nominal(const CycleOutput& o, double pitch = 0.0, double pitch_rate = 0.0) {
   Eigen::Vector2d cop[2];
-  double share[2];
+  double share[2], dist[2];
   for (int i = 0; i < 2; ++i) {
     const Eigen::Vector3d p = o.sole[i].inverse() * Eigen::Vector3d(o.zmp_ref.x(), o.zmp_ref.y(), 0.0);
-    cop[i] = p.head<2>();
+    cop[i] = clip_to_sole(p.head<2>());
+    dist[i] = (p.head<2>() - cop[i]).norm();
   }
   if (o.double_support) {
-    const double dl = (o.zmp_ref - o.sole[0].translation().head<2>()).norm();
-    const double dr = (o.zmp_ref - o.sole[1].translation().head<2>()).norm();
-    share[0] = dr / (dl + dr);
+    share[0] = dist[0] + dist[1] > 1e-9 ? dist[1] / (dist[0] + dist[1]) : 0.5;
     share[1] = 1.0 - share[0];
-    cop[0].setZero();
-    cop[1].setZero();
   } else {
     share[index(o.support)] = 1.0;
     share[index(other(o.support))] = 0.0;
   }
-  return readings(o, pitch, cop, share);
+  return readings(o, pitch, cop, share, pitch_rate);
 }
 
 TEST(Stabilizer, QuietWhenTheReadingsAgreeWithTheReference) {
@@ -74,8 +80,9 @@ TEST(Stabilizer, QuietWhenTheReadingsAgreeWithTheReference) {
   ControlLoop loop(g, ControlLoopSettings{}, &st);
   for (int k = 0; k < 200; ++k) loop.calibrate(nominal(g.output()));
   for (int k = 0; k < 100; ++k) loop.cycle(nominal(g.output()));  // standing, initial double support
-  EXPECT_LE(st.state().dcm_error.norm(), 1e-3);
-  EXPECT_LE((st.state().desired_zmp - g.output().zmp_ref).norm(), 5e-3);
+  // (the DCM error left is the low-passed kinematic velocity against the raw reference one)
+  EXPECT_LE(st.state().dcm_error.norm(), 3e-3);
+  EXPECT_LE((st.state().desired_zmp - g.output().zmp_ref).norm(), 6e-3);
   EXPECT_LE(g.command().applied.support_tilt.norm(), 2e-3);
   EXPECT_LE(std::abs(g.command().applied.waist_offset.z()), 1e-3);
 }
@@ -88,9 +95,10 @@ TEST(Stabilizer, TiltedForwardTheDcmAndTheDesiredZmpMoveForward) {
   ControlLoop loop(g, ControlLoopSettings{}, &st);
   for (int k = 0; k < 200; ++k) loop.calibrate(nominal(g.output()));
   for (int k = 0; k < 40; ++k) loop.cycle(nominal(g.output(), 0.0));
-  // The IMU reads the waist pitched 1 deg forward (toward +x) while the kinematics say upright:
-  // the COM is ahead of the reference, the desired ZMP goes forward to catch it.
-  for (int k = 0; k < 40; ++k) loop.cycle(nominal(g.output(), 0.0175));
+  // The IMU reads the waist pitching 1 deg forward (toward +x) over 0.2 s while the kinematics say
+  // upright: the COM is ahead of the reference, the desired ZMP goes forward to catch it.
+  for (int k = 1; k <= 40; ++k) loop.cycle(nominal(g.output(), 0.0175 * k / 40.0, 0.0175 / 0.2));
+  for (int k = 0; k < 10; ++k) loop.cycle(nominal(g.output(), 0.0175));
   EXPECT_GT(st.state().dcm_error.x(), 0.005);
   EXPECT_GT(st.state().desired_zmp.x() - g.output().zmp_ref.x(), 0.005);
 }
@@ -126,26 +134,30 @@ TEST(Stabilizer, ForceDifferenceAndLandingAdmittanceLiftTheOverloadedSole) {
   StabilizerSettings ss;
   ss.dcm_feedback = false;
   ss.foot_damping = false;
+  ss.sag_compensation = false;  // the readings have no sag: the sole in the air aims at zero
   Stabilizer st(g, ss);
   ControlLoop loop(g, ControlLoopSettings{}, &st);
-  // Initial double support, the zmp_ref between the feet; the right (other) sole carries 80 %:
-  // it goes up relative to the left (the QP's frame).
+  // Initial double support; the right (other) sole carries 20 % of the weight more than the
+  // distribution asks: it goes up relative to the left (the QP's frame).
   for (int k = 0; k < 20; ++k) {
     const Eigen::Vector2d cop[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
-    const double share[2] = {0.2, 0.8};
+    const double right = std::min(1.0, st.state().force_target[1] / kWeight + 0.2);
+    const double share[2] = {1.0 - right, right};
     loop.cycle(readings(g.output(), 0.0, cop, share));
   }
   EXPECT_GT(g.command().applied.other_sole_offset.z(), 1e-5);
   // Single support: the swinging right sole touches with 100 N: it yields (goes up).
   while (g.output().double_support) loop.cycle(nominal(g.output()));
   for (int k = 0; k < 60; ++k) loop.cycle(nominal(g.output()));  // in the air: back to zero
-  EXPECT_LE(std::abs(g.command().applied.other_sole_offset.z()), 1e-5);
+  EXPECT_LE(std::abs(st.state().height[1]), 1e-5);
+  const double before = g.command().applied.other_sole_offset.z();
   for (int k = 0; k < 10; ++k) {
     const Eigen::Vector2d cop[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
     const double share[2] = {1.0 - 100.0 / kWeight, 100.0 / kWeight};
     loop.cycle(readings(g.output(), 0.0, cop, share));
   }
-  EXPECT_GT(g.command().applied.other_sole_offset.z(), 1e-5);
+  EXPECT_GT(st.state().height[1], 1e-5);
+  EXPECT_GT(g.command().applied.other_sole_offset.z() - before, 1e-5);
 }
 
 TEST(Stabilizer, PredictsTheSupportOfTheCommandedCycleAndKeepsTheZmpInside) {

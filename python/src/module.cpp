@@ -21,6 +21,7 @@ void expose_contact_estimator(nb::module_& m);
 void expose_corrected_command(nb::module_& m);
 void expose_controller(nb::module_& m);
 void expose_control_loop(nb::module_& m);
+void expose_stepper(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
@@ -42,4 +43,5 @@ NB_MODULE(_core, m) {
   expose_contact_estimator(m);
   expose_controller(m);
   expose_control_loop(m);
+  expose_stepper(m);
 }

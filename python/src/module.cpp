@@ -22,6 +22,7 @@ void expose_corrected_command(nb::module_& m);
 void expose_controller(nb::module_& m);
 void expose_control_loop(nb::module_& m);
 void expose_stabilizer(nb::module_& m);
+void expose_stepper(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
@@ -44,4 +45,5 @@ NB_MODULE(_core, m) {
   expose_controller(m);
   expose_control_loop(m);
   expose_stabilizer(m);
+  expose_stepper(m);
 }

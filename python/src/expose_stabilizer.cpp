@@ -9,6 +9,7 @@
 namespace nb = nanobind;
 using namespace legmotion;
 using legmotion_python::keyword_fields;
+using legmotion_python::readable_repr;
 
 void expose_stabilizer(nb::module_& m) {
   nb::class_<StabilizerSettings>(m, "StabilizerSettings", "Gains of the walking stabilizer (docs/stabilizer.md).")
@@ -42,6 +43,7 @@ void expose_stabilizer(nb::module_& m) {
       .def("validate", &StabilizerSettings::validate);
 
   nb::class_<StabilizerState>(m, "StabilizerState", "What the stabilizer computed in the last cycle.")
+      .def(readable_repr())
       .def_ro("com", &StabilizerState::com)
       .def_ro("com_velocity", &StabilizerState::com_velocity)
       .def_ro("com_reference", &StabilizerState::com_reference)

@@ -109,7 +109,8 @@ def test_every_class_has_a_readable_repr():
                  "PreviewControl", "ZmpReference", "SwingTrajectory", "SwingPath", "FootstepPlan",
                  "StiffnessSchedule", "WalkChecks", "WholeBodyModel", "BaseEstimator",
                  "ContactEstimator", "ControlLoop", "Controller", "PassThroughController",
-                 "SensorModel", "ConvexPolygon", "SpherePairDamper", "JointVelocityBounds"}
+                 "SensorModel", "ConvexPolygon", "SpherePairDamper", "JointVelocityBounds",
+                 "Stabilizer", "Stepper"}
     plain = []
     for name in dir(lm._core):
         cls = getattr(lm._core, name)

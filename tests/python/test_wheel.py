@@ -56,3 +56,16 @@ def test_the_wheel_alone_runs_a_walk_and_names_missing_extras(fresh_env):
     assert r.returncode == 2, (r.returncode, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "legmotion[sim]" in lines[0] and "Traceback" not in r.stderr, r.stderr
+
+
+def test_the_wheel_ships_the_type_stubs(fresh_env):
+    """The stubs of the extension (nanobind's stubgen) and py.typed are in the installed wheel."""
+    tmp, py = fresh_env
+    r = _run([py, "-c", "import legmotion, pathlib; p = pathlib.Path(legmotion.__file__).parent; "
+                        "print((p / 'py.typed').is_file()); print((p / '_core.pyi').read_text())"], cwd=tmp)
+    assert r.returncode == 0, r.stderr
+    first, stub = r.stdout.split("\n", 1)
+    assert first == "True"
+    for name in ("class PatternGenerator:", "class GeneratorSettings:", "class Footstep:", "class CheckLimits:",
+                 "def change_footstep(", "def __init__(self, *, side: Side = ..., pose: Pose2 = ..."):
+        assert name in stub, name

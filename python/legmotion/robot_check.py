@@ -357,11 +357,19 @@ def check_robot(config_path: str, out_dir: str, walks: bool = True, draw: bool =
             elif p["protrusion"] > 0.001:
                 warnings.append(f"sphere {p['name']} reaches {p['protrusion'] * 1000:.1f} mm beyond the "
                                 f"{p['side']} sole")
-    cov = _coverage(info)
+    from legmotion.robots.sphere_fit import QUALITY_INFLATION  # robot fit's bound: check warns above it
+
+    cov = _coverage(info, m)
     facts["coverage"] = cov
     for link, q in cov.items():
+        edges = (f"; {q['sole_edge_uncovered']:.0%} of the samples within 1 cm of the sole outline outside "
+                 "the spheres") if "sole_edge_uncovered" in q else ""
         lines.append(f"    {link}: {q['spheres']} spheres hold the {q['mesh_source']} mesh once inflated by "
-                     f"{q['coverage_error'] * 1000:.1f} mm; union volume {q['volume_ratio']:.2f}x its convex hull")
+                     f"{q['coverage_error'] * 1000:.1f} mm; union volume {q['volume_ratio']:.2f}x its convex hull{edges}")
+        if q["coverage_error"] > QUALITY_INFLATION + 1e-9:
+            warnings.append(f"the spheres on {link} leave its {q['mesh_source']} mesh up to "
+                            f"{q['coverage_error'] * 1000:.1f} mm outside them (robot fit's bound: "
+                            f"{QUALITY_INFLATION * 1000:.0f} mm)")
 
     if draw:
         try:
@@ -399,19 +407,29 @@ def config_limits(info, m: _Model):
     return (m.model.lowerPositionLimit[ids], m.model.upperPositionLimit[ids], m.model.velocityLimit[vids])
 
 
-def _coverage(info) -> dict:
+def _coverage(info, m: Optional[_Model] = None) -> dict:
+    """Sphere quality per link with spheres (sphere_fit.sphere_quality); on a link rigidly attached
+    to a sole frame, with that foot's sole: protrusion and the uncovered fraction at the sole edges."""
     out = {}
     try:
-        from legmotion.robots.sphere_fit import Sphere, sphere_quality, surface_samples
+        from legmotion.robots.sphere_fit import Footprint, Sphere, sphere_quality, surface_samples
         from legmotion.robots.urdf_geometry import link_mesh, load_urdf_tree
 
         tree = load_urdf_tree(info["urdf"])
+        polys = _polygons(info)
+        if m is not None:
+            m.fk(m.half_sitting)
         for link in sorted({s["link"] for s in info["collision_spheres"]}):
             lm = link_mesh(tree, link)
             sp = [Sphere(np.asarray(s["center"], dtype=float), float(s["radius"]))
                   for s in info["collision_spheres"] if s["link"] == link]
             P = surface_samples(lm.mesh, 0.005)
-            q = sphere_quality(P, sp, float(lm.mesh.convex_hull.volume))
+            fp = None
+            for side in (_SIDES if m is not None else ()):
+                sid = m.model.getFrameId(info["sole_frames"][side])
+                if m.model.frames[m.model.getFrameId(link)].parentJoint == m.model.frames[sid].parentJoint:
+                    fp = Footprint(np.linalg.inv(m.frame(link)) @ m.frame(info["sole_frames"][side]), polys[side])
+            q = sphere_quality(P, sp, float(lm.mesh.convex_hull.volume), footprint=fp)
             q["mesh_source"] = lm.source
             out[link] = q
     except Exception:  # noqa: BLE001 - no trimesh or no meshes: coverage is not reported

@@ -134,8 +134,15 @@ def test_sphere_quality_over_the_real_meshes(fits, robot):
     config, info = load_robot_config(fits[robot][1])
     from legmotion.robot_check import check_robot
 
-    facts = check_robot(fits[robot][1], str(Path(fits[robot][1]).parent / "check"), walks=False, draw=False).facts
+    chk = check_robot(fits[robot][1], str(Path(fits[robot][1]).parent / "check"), walks=False, draw=False)
+    facts = chk.facts
     assert facts["stance_min_sphere_distance"] >= 0.03 + 0.01
+    # robot check reports the same: the uncovered fraction at the sole edges of each foot, and a
+    # warning for a link beyond the 10 mm bound (Talos' feet only)
+    feet = {res.report["spheres"][f"{s}_foot"]["link"] for s in ("left", "right")}
+    assert all(0.0 <= facts["coverage"][f]["sole_edge_uncovered"] <= 1.0 for f in feet)
+    beyond = {w.split()[3] for w in chk.warnings if "outside them (robot fit's bound" in w}
+    assert beyond == (feet if robot == "talos" else set()), chk.warnings
     hs = res.report["half_sitting"]
     if robot == "talos":  # its knee meshes are 2.8 cm apart in the legs-down stance: widened
         assert hs["leg_mesh_gap_hip_roll_0"] < 0.03 and hs["hip_roll_out_deg"] > 0
@@ -217,3 +224,25 @@ def test_cli_refuses_bad_arguments(tmp_path):
     assert main(["robot", "fit", str(tmp_path / "missing.urdf"), "--out", str(tmp_path / "c.yaml")]) == 2
     assert main(["robot", "check", str(tmp_path / "missing.yaml"), "--no-walks"]) == 2
     assert not (tmp_path / "c.yaml").exists()
+
+
+def test_shipped_g1_is_the_fit_plus_its_documented_hand_edits(fits):
+    """models/g1/config.yaml is `robot fit` output plus the two edits models/g1/README.md lists
+    (shoulder rolls 0.2 rad out, 10 rad/s leg joint velocity cap): everything else is the fit's."""
+    import yaml
+
+    shipped = yaml.safe_load((REPO / "models" / "g1" / "config.yaml").read_text())
+    fitted = fits["g1"][0].config
+    for key in ("root_link", "legs", "sole_polygon", "half_sitting_deg", "collision_pairs"):
+        assert shipped[key] == fitted[key], key
+    # the sphere fit's SLSQP runs take slightly different paths with a multi-threaded BLAS: the
+    # same spheres to 2 mm
+    assert [(s["name"], s["link"]) for s in shipped["collision_spheres"]] == \
+        [(s["name"], s["link"]) for s in fitted["collision_spheres"]]
+    for a, b in zip(shipped["collision_spheres"], fitted["collision_spheres"]):
+        assert np.allclose(a["center"], b["center"], atol=0.002) and abs(a["radius"] - b["radius"]) <= 0.002, (a, b)
+    edits = {k: (shipped["locked_joints"][k], v) for k, v in fitted["locked_joints"].items()
+             if shipped["locked_joints"][k] != v}
+    assert edits == {"left_shoulder_roll_joint": (0.2, 0.0), "right_shoulder_roll_joint": (-0.2, 0.0)}
+    assert set(shipped) - set(fitted) == {"joint_limits"}
+    assert all(v == {"velocity": 10.0} for v in shipped["joint_limits"].values()) and len(shipped["joint_limits"]) == 12

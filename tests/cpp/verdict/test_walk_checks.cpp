@@ -439,6 +439,27 @@ TEST(WalkChecks, ZmpOutsideTheStandingSoleFails) {
   EXPECT_EQ(v.failure.rfind("ZMP leaves the support polygon by 2.", 0), 0u) << v.failure;
 }
 
+TEST(WalkChecks, ZmpOutsideIsMeasuredOnTheStandingFootsOwnPolygon) {
+  // Issue 12: per-foot sole polygons reach the support-polygon check. The left foot's own outline
+  // reaches 0.12 m inward (toward -y in its frame), past the COM between the feet; the right
+  // foot keeps the 0.138 m rectangle. Standing on the left with the COM between the feet is then
+  // inside; standing on the right is 0.026 m outside, as with one polygon for both feet.
+  RobotConfig robot = testing::hrp2like_config();
+  robot.sole_polygons[static_cast<int>(Side::Left)] = {{0.14, 0.069}, {-0.077, 0.069}, {-0.077, -0.12}, {0.14, -0.12}};
+  const Eigen::Vector2d c = com_xy(standing());
+  WalkChecks left = make_checks(CheckLimits(), 0.03, robot);
+  feed(left, 40, kStill, SupportLabel::Left, &c);
+  const WalkVerdict vl = left.verdict({});
+  EXPECT_EQ(vl.check("zmp_outside_support_max").value, 0.0);
+  EXPECT_TRUE(vl.check("zmp_outside_support_max").passed);
+  WalkChecks right = make_checks(CheckLimits(), 0.03, robot);
+  feed(right, 40, kStill, SupportLabel::Right, &c);
+  const WalkVerdict vr = right.verdict({});
+  const double expected = (c.y() - standing().sole[1].translation().y()) - 0.069;
+  EXPECT_NEAR(vr.check("zmp_outside_support_max").value, expected, 1e-9);
+  EXPECT_FALSE(vr.check("zmp_outside_support_max").passed);
+}
+
 TEST(WalkChecks, NonFiniteValuesFail) {
   WalkChecks w = make_checks();
   feed(w, 10, kStill);

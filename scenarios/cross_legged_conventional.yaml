@@ -1,7 +1,8 @@
 # Cross-legged walking with the conventional generator (Fig. 4): the footsteps of
 # cross_legged.yaml, no collision avoidance, straight swing paths, no landing modification.
 # The feet collide: shared/tools/check_run.py passes it only with --expect-collision, and
-# `expect_collision: true` makes legmotion's own verdict check the same (the baseline reproduces
+# `expect_collision: true`: the run is still no success (exit 1, the collision in `failure`), and
+# report.json's `expectation_met` checks what --expect-collision checks (the baseline reproduces
 # the paper's collision).
 name: cross-legged walking, conventional generator
 robot: hrp2like

@@ -138,14 +138,13 @@ def _verdict(checks, generator, failure: Optional[str], expect_collision: bool) 
     if not stop and generator.steps_completed() != len(generator.footprints()):
         stop = (f"only {generator.steps_completed()} of {len(generator.footprints())} footsteps "
                 "were completed")
-    if expect_collision:
-        limits = _core.CheckLimits()
-        limits.expect_collision = True
-        v = checks.verdict(generator.footprints(), stop, limits)
-        ok = bool(v.expectation_met)
-    else:
-        v = checks.verdict(generator.footprints(), stop)
-        ok = bool(v.success)
+    # A conventional baseline (expect_collision) is never a success: its legs come closer than
+    # d_s, which output-format.md's verdict forbids; `expectation_met` says whether it did what
+    # the baseline is for (completed, the collision happened, every other enforced check held).
+    limits = _core.CheckLimits()
+    limits.expect_collision = bool(expect_collision)
+    v = checks.verdict(generator.footprints(), stop, limits)
+    ok = bool(v.success)
     out = []
     for c in v.checks:
         entry = {"name": c.name, "value": float(c.value), "limit": float(c.limit),
@@ -155,9 +154,12 @@ def _verdict(checks, generator, failure: Optional[str], expect_collision: bool) 
         if c.message and not c.passed:
             entry["message"] = c.message
         out.append(entry)
-    return {"checks": out, "success": ok, "failure": None if ok else (v.failure or stop or "a check failed"),
-            "completed": bool(v.completed), "zmp_error_max": float(v.zmp_error_max),
-            "min_distance_time": float(v.min_distance_time)}
+    verdict = {"checks": out, "success": ok, "failure": None if ok else (v.failure or stop or "a check failed"),
+               "completed": bool(v.completed), "zmp_error_max": float(v.zmp_error_max),
+               "min_distance_time": float(v.min_distance_time)}
+    if expect_collision:
+        verdict["expectation_met"] = bool(v.expectation_met)
+    return verdict
 
 
 class RunRecorder:
@@ -364,6 +366,8 @@ class RunRecorder:
                 "expect_collision": bool(expect_collision),
                 "metrics": self._metrics(footprints, verdict),
             }
+            if expect_collision:  # a baseline: never a success; did it do what it is for?
+                doc["expectation_met"] = bool(verdict["expectation_met"])
             doc.update(report or {})
             doc["success"], doc["failure"] = ok, reason
             self._folder.write_json(FOOTPRINTS_FILE, footprints)

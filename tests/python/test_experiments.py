@@ -95,6 +95,12 @@ def test_scenario_outcome(runs, name):
         assert "stopped" in rep["failure"] and rep["steps_completed"] < len(fps)
         assert np.all(np.isfinite(cols["q_RLEG_KNEE"]))
         return
+    if name in COLLIDING:
+        # The conventional generator's legs collide (Fig. 4): what the baseline is for, and never a
+        # success (output-format.md: legs at least d_s apart): exit 1, the collision named.
+        assert res.exit_code == 1 and rep["success"] is False and rep["expectation_met"] is True
+        assert "legs came" in rep["failure"] and rep["steps_completed"] == len(fps)
+        return
     assert res.exit_code == 0, rep["failure"]
     assert rep["success"] is True and rep["steps_completed"] == len(fps)
 
@@ -245,9 +251,24 @@ def test_independent_checker_agrees(runs, name):
     if sc.expect_collision:
         args.append("--expect-collision")
     proc = subprocess.run(args, capture_output=True, text=True)
-    assert (proc.returncode == 0) == res.success, proc.stdout + proc.stderr
-    if name not in EXPECTED_FAILURE:
-        assert proc.returncode == 0, proc.stdout + proc.stderr
+    rep = json.loads((d / "report.json").read_text())
+    if sc.expect_collision:
+        # --expect-collision asks "did the baseline collide, every other check holding"; the
+        # checker also wants the report to say success, which a baseline never does
+        # (output-format.md: legs at least d_s apart), so that is its only complaint when the
+        # baseline did what it is for.
+        fails = [ln for ln in proc.stdout.splitlines() if ln.startswith("FAIL ") and not ln.startswith("FAIL (")]
+        others = [f for f in fails if not f.startswith("FAIL report success=False")]
+        assert rep["success"] is False and (not others) == rep["expectation_met"], proc.stdout
+        if name not in EXPECTED_FAILURE:
+            assert not others, proc.stdout
+    else:
+        assert (proc.returncode == 0) == res.success, proc.stdout + proc.stderr
+        if name not in EXPECTED_FAILURE:
+            assert proc.returncode == 0, proc.stdout + proc.stderr
+    # Without it, the checker's plain verdict is the report's success, baselines included.
+    plain = subprocess.run(args[:3], capture_output=True, text=True)
+    assert (plain.returncode == 0) == res.success, plain.stdout + plain.stderr
 
 
 @pytest.mark.parametrize("name", [p.stem for p in SCENARIOS

@@ -172,7 +172,9 @@ RobotModel::RobotModel(const RobotConfig& config) : impl_(new Impl), config_(con
     const std::string f = "collision_spheres[" + std::to_string(i) + "].link";
     if (!m.existFrame(c.link)) throw InvalidArgument(f, "'" + c.link + "' is not a link of the URDF");
     const auto parent = m.getFrameId(c.link);
-    const pin::Frame& pf = m.frames[parent];
+    // A copy, not a reference: addFrame below appends to m.frames, which may reallocate it (the
+    // reference then dangled: heap-use-after-free under ASan, scripts/test-sanitizers).
+    const pin::Frame pf = m.frames[parent];
     const pin::SE3 placement = pf.placement * pin::SE3(Eigen::Matrix3d::Identity(), c.center);
     impl_->sphere_frames.push_back(
         m.addFrame(pin::Frame("legmotion_sphere_" + c.name, pf.parentJoint, parent, placement, pin::OP_FRAME)));

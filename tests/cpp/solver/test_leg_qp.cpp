@@ -664,7 +664,7 @@ TEST(LegQp, SolveDoesNotAllocate) {
   }
   // The counter works.
   ScopedAllocationCount counting;
-  void* p = std::malloc(16);
+  void* volatile p = std::malloc(16);  // volatile: the compiler may drop an unused malloc/free pair (it did at -O1 under ASan)
   const AllocationCount c = counting.stop();
   std::free(p);
   EXPECT_EQ(c.total(), 1);

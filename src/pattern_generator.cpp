@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "legmotion/cog/cog_generator.hpp"
+#include "legmotion/generator_cycle.hpp"
 #include "legmotion/geometry/convex_polygon.hpp"
 #include "legmotion/landing/landing_modifier.hpp"
 #include "legmotion/model/robot_model.hpp"
@@ -28,14 +29,6 @@ Eigen::Isometry3d ground_pose(const Pose2& p, double z = 0.0) {
   return T;
 }
 
-Pose2 to_pose2(const Eigen::Isometry3d& T) {
-  return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
-}
-
-bool same_pose(const Pose2& a, const Pose2& b) {
-  return std::abs(a.x - b.x) < 1e-9 && std::abs(a.y - b.y) < 1e-9 && std::abs(wrap_angle(a.yaw - b.yaw)) < 1e-9;
-}
-
 // Smallest surface distance over the collision pairs (the quantity of Fig. 7).
 double min_pair_distance(const RobotModel& model, const LegKinematics& kin) {
   const auto& spheres = model.config().collision_spheres;
@@ -46,18 +39,6 @@ double min_pair_distance(const RobotModel& model, const LegKinematics& kin) {
     dmin = std::min(dmin, d);
   }
   return dmin;
-}
-
-// A world reference (pose + twist) seen from the fixed support sole S.
-TaskReference in_support(const Eigen::Isometry3d& S, const Eigen::Vector3d& p, double yaw,
-                         const Eigen::Vector3d& v, double yaw_rate) {
-  TaskReference r;
-  const Eigen::Matrix3d Rt = S.linear().transpose();
-  r.pose.linear() = Rt * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  r.pose.translation() = Rt * (p - S.translation());
-  r.velocity.head<3>() = Rt * v;
-  r.velocity.tail<3>() = Rt * Eigen::Vector3d(0.0, 0.0, yaw_rate);
-  return r;
 }
 
 }  // namespace
@@ -81,6 +62,13 @@ void GeneratorSettings::validate() const {
     throw InvalidArgument("reach_speed_limit", "must be positive");
   if (!std::isfinite(reach_deadband) || reach_deadband < 0.0)
     throw InvalidArgument("reach_deadband", "must be non-negative");
+  if (lookahead_cycles_per_step < 1 || lookahead_cycles_per_step > 100000)
+    throw InvalidArgument("lookahead_cycles_per_step", "must be between 1 and 100000");
+  if (lookahead_steps < 1 || lookahead_steps > 2) throw InvalidArgument("lookahead_steps", "must be 1 or 2");
+  if (lookahead_max_runs < 1 || lookahead_max_runs > 3)
+    throw InvalidArgument("lookahead_max_runs", "must be 1, 2 or 3");
+  if (!std::isfinite(lookahead_tolerance) || lookahead_tolerance <= 0.0 || lookahead_tolerance > 0.05)
+    throw InvalidArgument("lookahead_tolerance", "must be in (0, 0.05] m");
   if (interaction_distance <= safety_distance)
     throw InvalidArgument("interaction_distance", "must be larger than safety_distance");
   if (checks) check_limits.validate();
@@ -98,36 +86,35 @@ const char* to_string(ChangeStatus s) {
 struct PatternGenerator::Impl {
   RobotModel model;
   LegQp qp;
-  FootstepPlan plan;
   ConvexPolygon sole[2];  // each foot's outline in its sole frame (RobotConfig::sole_polygon_of)
-  SwingTrajectory swing;
-  std::unique_ptr<CogGenerator> cog;
+  CycleContext ctx;
+  CycleState st;          // everything a cycle carries to the next (generator_cycle.hpp)
+  CycleTrace trace;
   std::unique_ptr<WalkChecks> checks;  // the in-process verdict, null when disabled
-  LegKinematics kin;
-  LegQpInput qp_in;
+  std::unique_ptr<LandingLookahead> lookahead;  // the landing prediction, null when disabled
+  LandingChangeLog log;
+  GeneratorSettings settings;  // the context's (stays with the Impl when the generator moves)
   double dt;
-  long cycle = 0;
-  Vector12 q;
-  Side support = Side::Left;           // frame of the QP (and of kin)
-  Eigen::Isometry3d support_world;     // world pose of that sole: fixed while it stands
-  Eigen::Isometry3d held_other;        // the other sole in the support frame, while it stands
-  int swinging = -1;                   // step being swung, -1 none
 
   std::unique_ptr<CorrectedCommand> command;  // the corrected command, once enabled
   mutable CommandOutput reference_command;    // command() before that: the reference
-
-  int landed = 0;                      // steps completed
-  bool failed = false;
-  bool done = false;
 
   Impl(const RobotConfig& robot, const LegQpSettings& qs, const SwingSettings& ss)
       : model(robot),
         qp(model, qs),
         sole{ConvexPolygon::from_points(robot.sole_polygon_of(Side::Left)),
              ConvexPolygon::from_points(robot.sole_polygon_of(Side::Right))},
-        swing(sole[0], sole[1], ss) {}
+        st(sole[0], sole[1], ss) {}
 
-  double time() const { return static_cast<double>(cycle) * dt; }
+  double time() const { return st.time(dt); }
+  CycleHooks hooks(PatternGenerator& g) {
+    CycleHooks h;
+    h.footprints = &g.footprints_;
+    h.failure = &g.failure_;
+    h.command = command.get();
+    h.log = &log;
+    return h;
+  }
 };
 
 LegQpSettings GeneratorSettings::qp_settings() const {
@@ -169,12 +156,17 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   impl_.reset(new Impl(robot, qs, ss));
   Impl& I = *impl_;
   I.dt = settings_.control_period;
+  I.settings = settings_;
+  I.ctx.model = &I.model;
+  I.ctx.sole = I.sole;
+  I.ctx.settings = &I.settings;
+  I.ctx.dt = I.dt;
   // Durations are rounded to whole control periods here, once for every stage (footstep_plan.hpp).
-  I.plan = FootstepPlan(start_left, start_right, initial_double_support, final_double_support, I.dt);
-  I.plan.reserve(max_footsteps);
+  I.st.plan = FootstepPlan(start_left, start_right, initial_double_support, final_double_support, I.dt);
+  I.st.plan.reserve(max_footsteps);
   footprints_.reserve(max_footsteps);
-  I.kin.resize(I.model.n_spheres());
-  I.q = robot.half_sitting;
+  I.st.kin.resize(I.model.n_spheres());
+  I.st.q = robot.half_sitting;
 
   // Settle the initial posture on the start stance: left sole at start_left, right sole at
   // start_right, waist at the half-sitting height and orientation offset, placed so that the
@@ -182,12 +174,12 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   // RobotConfig::zmp_point_of: the COG generator starts at rest there). The COM moves with the
   // legs, so the waist is shifted by the remaining COM error and the posture settled again
   // (each round shrinks the error by about the legs' share of the mass).
-  I.support = Side::Left;
-  I.support_world = ground_pose(start_left);
-  I.model.compute(I.q, Side::Left, I.kin);
-  const Eigen::Isometry3d waist_hs = I.kin.waist_in_support;           // half-sitting, left frame
-  const Eigen::Vector3d waist_from_com = waist_hs.translation() - I.kin.com;
-  const Eigen::Isometry3d right_target = I.support_world.inverse() * ground_pose(start_right);
+  I.st.support = Side::Left;
+  I.st.support_world = ground_pose(start_left);
+  I.model.compute(I.st.q, Side::Left, I.st.kin);
+  const Eigen::Isometry3d waist_hs = I.st.kin.waist_in_support;           // half-sitting, left frame
+  const Eigen::Vector3d waist_from_com = waist_hs.translation() - I.st.kin.com;
+  const Eigen::Isometry3d right_target = I.st.support_world.inverse() * ground_pose(start_right);
   const double mean_yaw = 0.5 * wrap_angle(start_right.yaw - start_left.yaw);
   const Eigen::Matrix3d Rmid = Eigen::AngleAxisd(mean_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector2d zl = robot.zmp_point_of(Side::Left), zr = robot.zmp_point_of(Side::Right);
@@ -199,38 +191,38 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   wref.pose.translation() << stance_centre.x() + offset_xy.x(), stance_centre.y() + offset_xy.y(),
       waist_hs.translation().z();
   fref.pose = right_target;
-  I.qp_in.kinematics = &I.kin;
-  I.qp_in.swing_relaxed = false;
-  I.qp_in.swing_sole = fref;
+  I.st.qp_in.kinematics = &I.st.kin;
+  I.st.qp_in.swing_relaxed = false;
+  I.st.qp_in.swing_sole = fref;
   for (int round = 0; round < 4; ++round) {
-    I.qp_in.waist = wref;
+    I.st.qp_in.waist = wref;
     for (int it = 0; it < 4000; ++it) {
-      I.model.compute(I.q, Side::Left, I.kin);
-      const double err = (I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
-                         (I.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
-                         (I.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
-                         (I.kin.waist_in_support.linear() - Rmid).norm();
+      I.model.compute(I.st.q, Side::Left, I.st.kin);
+      const double err = (I.st.kin.swing_sole_in_support.translation() - right_target.translation()).norm() +
+                         (I.st.kin.waist_in_support.translation() - wref.pose.translation()).norm() +
+                         (I.st.kin.swing_sole_in_support.linear() - right_target.linear()).norm() +
+                         (I.st.kin.waist_in_support.linear() - Rmid).norm();
       if (err < 1e-10) break;
-      I.qp_in.q = I.q;
-      const LegQpResult& r = I.qp.solve(I.qp_in);
+      I.st.qp_in.q = I.st.q;
+      const LegQpResult& r = I.qp.solve(I.st.qp_in);
       if (r.status == QpStatus::HoldStill || r.status == QpStatus::InvalidInput) break;
-      I.q += r.qdot * I.dt;
+      I.st.q += r.qdot * I.dt;
     }
-    I.model.compute(I.q, Side::Left, I.kin);
-    const Eigen::Vector2d com_error = (stance_centre - I.kin.com).head<2>();
+    I.model.compute(I.st.q, Side::Left, I.st.kin);
+    const Eigen::Vector2d com_error = (stance_centre - I.st.kin.com).head<2>();
     if (com_error.norm() < 1e-6) break;
     wref.pose.translation().head<2>() += com_error;
   }
-  I.model.compute(I.q, Side::Left, I.kin);
-  if ((I.kin.swing_sole_in_support.translation() - right_target.translation()).norm() > 1e-4)
+  I.model.compute(I.st.q, Side::Left, I.st.kin);
+  if ((I.st.kin.swing_sole_in_support.translation() - right_target.translation()).norm() > 1e-4)
     throw InvalidArgument("start", "the robot cannot stand on the start stance (the right sole stays " +
-                                       std::to_string((I.kin.swing_sole_in_support.translation() -
+                                       std::to_string((I.st.kin.swing_sole_in_support.translation() -
                                                        right_target.translation()).norm()) +
                                        " m away)");
-  I.held_other = I.kin.swing_sole_in_support;
+  I.st.held_other = I.st.kin.swing_sole_in_support;
   // A stance whose legs are already closer than d_s breaks the invariant before the first cycle
   // (and the dampers of Eq. 3 would demand a separation the fixed feet cannot give).
-  const double d0 = min_pair_distance(I.model, I.kin);
+  const double d0 = min_pair_distance(I.model, I.st.kin);
   if (settings_.collision_avoidance && d0 < settings_.safety_distance)
     throw InvalidArgument("start", "the legs are " + std::to_string(d0) +
                                        " m apart in the start stance, closer than safety_distance (" +
@@ -238,8 +230,8 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
 
   // COG generator: starts at rest at the COG of the settled posture; the waist follows it with
   // the constant offset of this posture (Section II).
-  const Eigen::Isometry3d waist_world = I.support_world * I.kin.waist_in_support;
-  const Eigen::Vector3d com_world = I.support_world * I.kin.com;
+  const Eigen::Isometry3d waist_world = I.st.support_world * I.st.kin.waist_in_support;
+  const Eigen::Vector3d com_world = I.st.support_world * I.st.kin.com;
   const double waist_yaw = std::atan2(waist_world.linear()(1, 0), waist_world.linear()(0, 0));
   const Eigen::Vector3d offset = Eigen::AngleAxisd(-waist_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                                  (waist_world.translation() - com_world);
@@ -250,40 +242,45 @@ PatternGenerator::PatternGenerator(const RobotConfig& robot, const GeneratorSett
   ZmpPoints zmp_points;
   zmp_points.point[index(Side::Left)] = zl;
   zmp_points.point[index(Side::Right)] = zr;
-  I.cog.reset(new CogGenerator(&I.plan, cs, com_world, offset, waist_yaw, zmp_points));
+  I.st.cog.reset(new CogGenerator(&I.st.plan, cs, com_world, offset, waist_yaw, zmp_points));
 
   out_.t = 0.0;
-  out_.phase = I.plan.phase_at(0.0);
-  out_.q = I.q;
-  out_.support = I.support;
+  out_.phase = I.st.plan.phase_at(0.0);
+  out_.q = I.st.q;
+  out_.support = I.st.support;
   out_.double_support = true;
   out_.waist = waist_world;
-  out_.sole[index(Side::Left)] = I.support_world;
-  out_.sole[index(Side::Right)] = I.support_world * I.kin.swing_sole_in_support;
-  out_.cog = I.cog->state().position;
-  out_.zmp_ref = I.cog->state().zmp_ref;
-  out_.zmp_plan = I.cog->state().zmp_plan;
-  out_.waist_reference = I.cog->waist().position;
-  out_.waist_yaw_reference = I.cog->waist().yaw;
+  out_.sole[index(Side::Left)] = I.st.support_world;
+  out_.sole[index(Side::Right)] = I.st.support_world * I.st.kin.swing_sole_in_support;
+  out_.cog = I.st.cog->state().position;
+  out_.zmp_ref = I.st.cog->state().zmp_ref;
+  out_.zmp_plan = I.st.cog->state().zmp_plan;
+  out_.waist_reference = I.st.cog->waist().position;
+  out_.waist_yaw_reference = I.st.cog->waist().yaw;
   out_.swing_reference = out_.sole[index(Side::Right)].translation();
   out_.qp_status = QpStatus::Ok;
-  out_.min_distance = min_pair_distance(I.model, I.kin);
+  out_.min_distance = min_pair_distance(I.model, I.st.kin);
   if (settings_.checks) {
     I.checks.reset(new WalkChecks(robot, I.dt, settings_.safety_distance, settings_.check_limits, 1 << 15,
                                   max_footsteps));
-    I.checks->add(out_, I.plan);
+    I.checks->add(out_, I.st.plan);
   }
+  I.log.reserve(64);
+  if (settings_.landing_prediction && settings_.landing_modification)
+    I.lookahead.reset(new LandingLookahead(I.ctx, I.st, qs, max_footsteps, settings_.lookahead_max_runs,
+                                           settings_.lookahead_tolerance, settings_.lookahead_steps,
+                                           settings_.lookahead_lateral_only));
 }
 
 PatternGenerator::~PatternGenerator() = default;
 PatternGenerator::PatternGenerator(PatternGenerator&&) noexcept = default;
 PatternGenerator& PatternGenerator::operator=(PatternGenerator&&) noexcept = default;
 
-const FootstepPlan& PatternGenerator::plan() const { return impl_->plan; }
+const FootstepPlan& PatternGenerator::plan() const { return impl_->st.plan; }
 const RobotModel& PatternGenerator::model() const { return impl_->model; }
 double PatternGenerator::time() const { return impl_->time(); }
-bool PatternGenerator::finished() const { return impl_->done || impl_->failed; }
-int PatternGenerator::steps_completed() const { return impl_->landed; }
+bool PatternGenerator::finished() const { return impl_->st.done || impl_->st.failed; }
+int PatternGenerator::steps_completed() const { return impl_->st.landed; }
 int PatternGenerator::qp_variables() const { return impl_->qp.n_variables(); }
 int PatternGenerator::qp_equalities() const { return impl_->qp.n_equalities(); }
 int PatternGenerator::qp_inequalities() const { return impl_->qp.n_inequalities(); }
@@ -295,74 +292,61 @@ const WalkChecks& PatternGenerator::checks() const {
 
 void PatternGenerator::add_footstep(const Footstep& step) {
   Impl& I = *impl_;
-  const std::string f = "footsteps[" + std::to_string(I.plan.size()) + "]";
-  if (I.plan.size() >= footprints_.capacity())
+  const std::string f = "footsteps[" + std::to_string(I.st.plan.size()) + "]";
+  if (I.st.plan.size() >= footprints_.capacity())
     throw InvalidArgument(f, "more footsteps than max_footsteps (" + std::to_string(footprints_.capacity()) + ")");
-  if (!I.plan.empty() && I.plan[I.plan.size() - 1].side == step.side)
+  if (!I.st.plan.empty() && I.st.plan[I.st.plan.size() - 1].side == step.side)
     throw InvalidArgument(f + ".side", "repeats the side of the previous footstep (sides must alternate)");
-  if (I.plan.phase_at(I.time()).kind == PhaseInfo::Kind::FinalDouble && I.cycle > 0)
+  if (I.st.plan.phase_at(I.time()).kind == PhaseInfo::Kind::FinalDouble && I.st.cycle > 0)
     throw InvalidArgument(f, "the walk has already entered its final double support");
-  I.plan.push_back(step);
+  I.st.plan.push_back(step);
   RealizedFootstep r;
-  r.step = static_cast<int>(I.plan.size() - 1);
+  r.step = static_cast<int>(I.st.plan.size() - 1);
   r.side = step.side;
   r.given = step.pose;
   r.realized = step.pose;
   footprints_.push_back(r);
-  refresh_overlap(I.plan.size() - 1);
-  I.cog->notify_plan_changed();
-  // Rows of the whole timeline (and a margin), so that no cycle allocates.
-  if (I.checks) I.checks->reserve(static_cast<std::size_t>(std::ceil(I.plan.end_time() / I.dt)) + 16);
-}
-
-// Landing modification A (Section V-A) of step i against the foot it is placed beside: where
-// step i-1 lands (or the start stance).
-void PatternGenerator::refresh_overlap(std::size_t i) {
-  Impl& I = *impl_;
-  if (!settings_.landing_modification || i >= I.plan.size()) return;
-  const Footstep& st = I.plan[i];
-  const Pose2 support = I.plan.foot_before_step(i, other(st.side));
-  const OverlapResult r = resolve_overlap(support, st.pose, I.sole[index(other(st.side))], I.sole[index(st.side)],
-                                          settings_.foot_margin, st.side);
-  if (r.modified) {
-    I.plan.set_landing(i, r.landing);
-    footprints_[i].by_overlap = true;
-  }
-  footprints_[i].realized = I.plan[i].pose;
-}
-
-// The support sole is the frame of the QP; when the other foot becomes the support, its world
-// pose is taken from the kinematics (it stands still, so the world trajectory stays continuous).
-void PatternGenerator::switch_support(Side s) {
-  Impl& I = *impl_;
-  if (s == I.support) return;
-  I.support_world = I.support_world * I.kin.swing_sole_in_support;
-  I.support = s;
-  I.model.compute(I.q, I.support, I.kin);
-  I.held_other = I.kin.swing_sole_in_support;
+  CycleHooks h = I.hooks(*this);
+  const std::size_t i = I.st.plan.size() - 1;
+  if (refresh_overlap(I.ctx, I.st.plan, i, &h))
+    I.log.record(I.time(), I.dt, static_cast<int>(i), LandingCause::Overlap, step.pose, I.st.plan[i].pose,
+                 I.st.plan.landing_time(i));
+  I.st.cog->notify_plan_changed();
+  if (I.lookahead) I.lookahead->request(I.st.cycle, true);
+  // Rows of the whole timeline (and a margin), and the landing-change log, so that no cycle
+  // allocates.
+  if (I.checks) I.checks->reserve(static_cast<std::size_t>(std::ceil(I.st.plan.end_time() / I.dt)) + 16);
+  if (I.log.entries().capacity() < 16 * I.st.plan.size() + 64) I.log.reserve(32 * I.st.plan.size() + 64);
 }
 
 ChangeStatus PatternGenerator::change_footstep(std::size_t i, const Pose2& landing) {
   Impl& I = *impl_;
-  if (i >= I.plan.size()) throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "no such footstep");
-  if (static_cast<int>(i) < I.landed) return ChangeStatus::AlreadyLanded;
-  const bool is_swinging = static_cast<int>(i) == I.swinging;
-  if (is_swinging && I.swing.frozen()) return ChangeStatus::Frozen;
-  I.plan.set_landing(i, landing);
+  if (i >= I.st.plan.size()) throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "no such footstep");
+  if (static_cast<int>(i) < I.st.landed) return ChangeStatus::AlreadyLanded;
+  const bool is_swinging = static_cast<int>(i) == I.st.swinging;
+  if (is_swinging && I.st.swing.frozen()) return ChangeStatus::Frozen;
+  const Pose2 before = I.st.plan[i].pose;
+  I.st.plan.set_landing(i, landing);
   footprints_[i].given = landing;
-  footprints_[i].by_overlap = footprints_[i].by_reach = false;
-  refresh_overlap(i);
-  if (is_swinging) I.swing.set_landing(I.plan[i].pose);
-  refresh_overlap(i + 1);  // the next step stands beside this one
-  I.cog->notify_plan_changed();
+  footprints_[i].by_overlap = footprints_[i].by_reach = footprints_[i].by_prediction = false;
+  CycleHooks h = I.hooks(*this);
+  refresh_overlap(I.ctx, I.st.plan, i, &h);
+  I.log.record(I.time(), I.dt, static_cast<int>(i), LandingCause::Request, before, I.st.plan[i].pose,
+               I.st.plan.landing_time(i));
+  if (is_swinging) I.st.swing.set_landing(I.st.plan[i].pose);
+  refresh_overlap(I.ctx, I.st.plan, i + 1, &h);  // the next step stands beside this one
+  I.st.cog->notify_plan_changed();
+  if (I.lookahead) I.lookahead->request(I.st.cycle, true);
   out_.footprints_changed = true;
   return ChangeStatus::Applied;
 }
 
+const LandingChangeLog& PatternGenerator::landing_changes() const { return impl_->log; }
+
 void PatternGenerator::enable_corrections(const CommandSettings& settings) {
   Impl& I = *impl_;
   if (I.command) return;
-  I.command.reset(new CorrectedCommand(I.model, settings_.qp_settings(), settings, I.q, I.support, I.support_world));
+  I.command.reset(new CorrectedCommand(I.model, settings_.qp_settings(), settings, I.st.q, I.st.support, I.st.support_world));
 }
 
 void PatternGenerator::set_corrections(const GeneratorCorrections& c) {
@@ -385,187 +369,129 @@ const CommandOutput& PatternGenerator::command() const {
   return m;
 }
 
+// The landings the look-ahead's last run ended with become the commanded ones (Sec. V-B's result,
+// known a swing ahead): through landing modification A, into the swing trajectory when the step
+// is swinging and not frozen, into the COG generator's preview window.
+void PatternGenerator::adopt_predictions() {
+  Impl& I = *impl_;
+  LandingLookahead& la = *I.lookahead;
+  CycleHooks h = I.hooks(*this);
+  LookaheadInfo& info = out_.lookahead;
+  const double tn = I.time();
+  bool changed = false;
+  for (int k = 0; k < la.n_estimates(); ++k) {
+    const LandingLookahead::Estimate& e = la.estimate(k);
+    if (!e.valid || e.step < I.st.landed || e.step >= static_cast<int>(I.st.plan.size())) continue;
+    const std::size_t j = static_cast<std::size_t>(e.step);
+    const bool swinging = e.step == I.st.swinging;
+    if (swinging && I.st.swing.frozen()) continue;
+    const Pose2 before = I.st.plan[j].pose;
+    const Pose2 want = e.landing;
+    if (std::hypot(want.x - before.x, want.y - before.y) < la.tolerance()) continue;
+    I.st.plan.set_landing(j, want);
+    refresh_overlap(I.ctx, I.st.plan, j, &h);
+    if (swinging) I.st.swing.set_landing(I.st.plan[j].pose);
+    const Pose2 after = I.st.plan[j].pose;
+    RealizedFootstep& fp = footprints_[j];
+    fp.realized = after;
+    fp.by_reach = fp.by_prediction = true;
+    I.log.record(tn, I.dt, e.step, LandingCause::Prediction, before, after, I.st.plan.landing_time(j));
+    const Pose2 next_before = j + 1 < I.st.plan.size() ? I.st.plan[j + 1].pose : Pose2{};
+    if (refresh_overlap(I.ctx, I.st.plan, j + 1, &h))
+      I.log.record(tn, I.dt, e.step + 1, LandingCause::Overlap, next_before, I.st.plan[j + 1].pose,
+                   I.st.plan.landing_time(j + 1));
+    info.correction = std::max(info.correction, std::hypot(after.x - before.x, after.y - before.y));
+    ++info.adopted_steps;
+    changed = true;
+  }
+  if (changed) {
+    I.st.cog->notify_plan_changed();
+    info.adopted = true;
+    info.latency = I.st.cycle - la.requested_at();
+    out_.footprints_changed = true;
+  }
+}
+
 const CycleOutput& PatternGenerator::step() {
   Impl& I = *impl_;
   out_.footprints_changed = false;
-  if (I.done || I.failed) return out_;
-  const auto t0 = Clock::now();
-  const double t = I.time();
-  const PhaseInfo mid = I.plan.phase_at(t + 0.5 * I.dt);
+  if (I.st.done || I.st.failed) return out_;
+  CycleHooks h = I.hooks(*this);
+  CycleTrace& tr = I.trace;
+  run_cycle(I.ctx, I.st, I.qp, &h, tr);
+  if (tr.stopped) return out_;
+  const LegQpResult& r = *tr.result;
+  if (h.footprints_changed) out_.footprints_changed = true;
 
-  // ---- support switch and swing start (Sec. IV): the first cycle of a single support
-  if (mid.single() && I.swinging != mid.step) {
-    if (I.swinging >= 0) {  // cannot happen with whole-period phases; never walk on past a missed landing
-      I.failed = true;
-      failure_ = "step " + std::to_string(I.swinging) + " never touched down (its single support ended between cycles)";
-      return out_;
-    }
-    const Footstep& st = I.plan[mid.step];
-    switch_support(other(st.side));
-    refresh_overlap(mid.step);
-    const Pose2 support2 = to_pose2(I.support_world);
-    const Pose2 start2 = to_pose2(I.support_world * I.kin.swing_sole_in_support);
-    const double duration = std::round((I.plan.landing_time(mid.step) - t) / I.dt) * I.dt;
-    I.swing.start(st.side, support2, start2, I.plan[mid.step].pose, duration, st.step_height);
-    I.swinging = mid.step;
-  }
-  const auto t1 = Clock::now();
-
-  // ---- COG generator (Sec. II): waist reference
-  I.cog->update();
-  const WaistReference& w = I.cog->waist();
-  const auto t2 = Clock::now();
-
-  // ---- swing-leg generator (Sec. IV) or the standing foot
-  const bool single = mid.single();
-  TaskReference swing_ref;
-  if (single) {
-    const SwingReference& s = I.swing.update();
-    swing_ref = in_support(I.support_world, s.position, s.yaw, s.velocity, s.yaw_rate);
-    out_.swing_reference = s.position;
-  } else {
-    swing_ref.pose = I.held_other;
-    swing_ref.velocity.setZero();
-    out_.swing_reference = (I.support_world * I.held_other).translation();
-  }
-  Eigen::Vector3d waist_target = w.position;
-  if (settings_.com_feedback > 0.0) {
-    // The whole-body COM (from the kinematics of this cycle's start) follows the COG generator's
-    // COG: the waist target moves by the horizontal COM error.
-    const Eigen::Vector3d com_world = I.support_world * I.kin.com;
-    waist_target.head<2>() += settings_.com_feedback * (I.cog->state().position - com_world).head<2>();
-  }
-  I.qp_in.waist = in_support(I.support_world, waist_target, w.yaw, w.velocity, w.yaw_rate);
-  const auto t3 = Clock::now();
-
-  // ---- constraint solver (Sec. III, Eq. 7-9)
-  I.qp_in.kinematics = &I.kin;
-  I.qp_in.q = I.q;
-  I.qp_in.swing_sole = swing_ref;
-  I.qp_in.swing_relaxed = single;
-  I.qp_in.single_support_phase = single ? I.swing.phase() : 0.0;
-  const LegQpResult& r = I.qp.solve(I.qp_in);
-  I.q += r.qdot * I.dt;
-  const auto t4 = Clock::now();
-  // The corrected command on this cycle's tasks, before landing modification B (timed apart).
-  if (I.command) I.command->update(I.qp_in, I.support, I.support_world, !single);
-  const auto t4c = Clock::now();
-
-  // ---- landing modification B (Eq. 10-11), then A again on the moved landing
-  // Applied in the final approach of the swing (Algorithm 1's target has reached the landing):
-  // earlier, e mostly measures transient detours around the support leg, which the stiff end
-  // of the swing takes back, and must not move the footprint (docs/pipeline.md).
-  if (single && settings_.landing_modification && I.swing.remaining() <= I.swing.t_offset() + 1e-9) {
-    Eigen::Vector2d e = r.e.head<2>();
-    for (int k = 0; k < 2; ++k) {
-      const double a = std::abs(e[k]) - settings_.reach_deadband;
-      e[k] = a > 0.0 ? std::copysign(a, e[k]) : 0.0;
-    }
-    // Bounded rate: e grows with the pose error (K x displacement), and a landing that jumps
-    // ahead of the swing reference would make the reference chase it.
-    const double en = e.norm();
-    if (en > settings_.reach_speed_limit) e *= settings_.reach_speed_limit / en;
-    if (e.squaredNorm() > 0.0) {
-      const std::size_t i = static_cast<std::size_t>(I.swinging);
-      const Pose2 moved = apply_relaxation_feedback(I.plan[i].pose, to_pose2(I.support_world).yaw, e, I.dt);
-      const OverlapResult ov =
-          resolve_overlap(to_pose2(I.support_world), moved, I.sole[index(other(I.plan[i].side))],
-                          I.sole[index(I.plan[i].side)], settings_.foot_margin, I.plan[i].side);
-      I.plan.set_landing(i, ov.landing);
-      I.swing.correct_landing(ov.landing);
-      footprints_[i].by_reach = true;
-      footprints_[i].by_overlap = footprints_[i].by_overlap || ov.modified;
-      footprints_[i].realized = ov.landing;
-      refresh_overlap(i + 1);
-      I.cog->notify_plan_changed();
-      out_.footprints_changed = true;
-    }
-  }
-  const auto t5 = Clock::now();
-
-  // ---- the new state: kinematics at q (reused by the next cycle), outputs
-  ++I.cycle;
-  const double tn = I.time();
-  I.model.compute(I.q, I.support, I.kin);
-  const PhaseInfo now = I.plan.phase_at(tn + 1e-7);
-  if (single && !now.single()) {  // touch-down of the swing foot
-    const std::size_t i = static_cast<std::size_t>(I.swinging);
-    const Eigen::Isometry3d landed_world = I.support_world * I.kin.swing_sole_in_support;
-    const Pose2 want = I.plan[i].pose;
-    const double miss = std::hypot(landed_world.translation().x() - want.x, landed_world.translation().y() - want.y);
-    footprints_[i].realized = want;
-    footprints_[i].landed = true;
-    // Within the tolerance, the footprint is where the sole stands: a sole held back by the
-    // constraints at the very end (e below the reach dead band) lands up to about a millimetre
-    // short, and the plan, the ZMP reference and the next step's overlap check follow the sole.
-    const Pose2 landed2 = to_pose2(landed_world);
-    const bool off = miss > 1e-6 || std::abs(wrap_angle(landed2.yaw - want.yaw)) > 1e-6;
-    if (off && miss <= settings_.landing_tolerance && landed_world.translation().z() <= settings_.landing_tolerance) {
-      I.plan.set_landing(i, landed2);
-      footprints_[i].realized = landed2;
-      footprints_[i].by_reach = true;
-      refresh_overlap(i + 1);
-      I.cog->notify_plan_changed();
-      out_.footprints_changed = true;
-    }
-    if (same_pose(footprints_[i].realized, footprints_[i].given))
-      footprints_[i].by_overlap = footprints_[i].by_reach = false;
-    I.held_other = I.kin.swing_sole_in_support;
-    I.swinging = -1;
-    if (miss > settings_.landing_tolerance || landed_world.translation().z() > settings_.landing_tolerance) {
-      I.failed = true;
-      failure_ = "step " + std::to_string(i) + " (" + to_string(I.plan[i].side) + "): the swing sole stopped " +
-                 std::to_string(miss) + " m from its landing position, " +
-                 std::to_string(landed_world.translation().z()) + " m above the ground (blocked by the constraints)";
-    } else {
-      ++I.landed;
-    }
-  }
-  // The row of a single support's first instant already belongs to its support foot.
-  if (now.single() && !I.failed) switch_support(other(I.plan[now.step].side));
-  if (now.kind == PhaseInfo::Kind::FinalDouble && tn >= I.plan.end_time() - 1e-9) {
-    I.done = true;
-    // Every phase boundary is a cycle (footstep_plan.hpp), so every step has touched down here;
-    // should one not have, the walk must not end as if it had.
-    if (!I.failed && I.landed != static_cast<int>(I.plan.size())) {
-      I.failed = true;
-      failure_ = "only " + std::to_string(I.landed) + " of " + std::to_string(I.plan.size()) +
-                 " footsteps touched down before the end of the walk";
-    }
-  }
-
-  out_.t = tn;
-  out_.phase = now;
-  out_.support = I.support;
-  out_.double_support = !now.single();
-  out_.q = I.q;
+  out_.t = I.time();
+  out_.phase = I.st.plan.phase_at(out_.t + 1e-7);
+  out_.support = I.st.support;
+  out_.double_support = !out_.phase.single();
+  out_.q = I.st.q;
   out_.qdot = r.qdot;
-  out_.waist = I.support_world * I.kin.waist_in_support;
-  out_.sole[index(I.support)] = I.support_world;
-  out_.sole[index(other(I.support))] = I.support_world * I.kin.swing_sole_in_support;
-  out_.cog = I.cog->state().position;
-  out_.zmp_ref = I.cog->state().zmp_ref;
-  out_.zmp_plan = I.cog->state().zmp_plan;
-  out_.waist_reference = waist_target;
+  out_.waist = I.st.support_world * I.st.kin.waist_in_support;
+  out_.sole[index(I.st.support)] = I.st.support_world;
+  out_.sole[index(other(I.st.support))] = I.st.support_world * I.st.kin.swing_sole_in_support;
+  out_.cog = I.st.cog->state().position;
+  out_.zmp_ref = I.st.cog->state().zmp_ref;
+  out_.zmp_plan = I.st.cog->state().zmp_plan;
+  out_.waist_reference = tr.waist_target;
+  out_.swing_reference = tr.swing_reference;
   out_.relaxation = r.e;
-  out_.waist_yaw_reference = w.yaw;
+  out_.waist_yaw_reference = tr.waist_yaw;
   out_.waist_yaw_relaxation = r.e_yaw;
   out_.qp_fallback_stage = r.fallback_stage;
   out_.swing_yaw_relaxation = r.e_swing_yaw;
   out_.qp_status = r.status;
-  out_.min_distance = min_pair_distance(I.model, I.kin);
+  out_.min_distance = min_pair_distance(I.model, I.st.kin);
   const auto t6 = Clock::now();
 
   // ---- the in-process verdict of this row
-  if (I.checks) I.checks->add(out_, I.plan);
+  if (I.checks) I.checks->add(out_, I.st.plan);
   const auto t7 = Clock::now();
-  out_.time_us.swing = elapsed_us(t0, t1) + elapsed_us(t2, t3);
-  out_.time_us.cog = elapsed_us(t1, t2);
-  out_.time_us.qp = elapsed_us(t3, t4);
-  out_.time_us.landing = elapsed_us(t4c, t5);
-  out_.time_us.kinematics = elapsed_us(t5, t6);
+
+  // ---- the landing look-ahead (issue 13): a swing that started this cycle sets its landing;
+  // the shadow runs at most lookahead_cycles_per_step cycles here, the rest in the next cycles.
+  LookaheadInfo& info = out_.lookahead;
+  info = LookaheadInfo{};
+  if (I.lookahead) {
+    LandingLookahead& la = *I.lookahead;
+      if (tr.swing_started) la.request(I.st.cycle, false);
+    info.residual = la.residual();
+    int budget = settings_.lookahead_cycles_per_step;
+    for (int round = 0; round < 2 * settings_.lookahead_max_runs + 2 && (la.pending() || la.running()); ++round) {
+      int used = 0;
+      const LandingLookahead::Status status = la.work(I.st, footprints_, budget, used);
+      budget -= used;
+      info.shadow_cycles += used;
+      if (status == LandingLookahead::Status::RunCompleted) {
+        ++info.runs_completed;
+        info.residual = la.residual();
+        if (la.residual() >= la.tolerance()) adopt_predictions();
+        la.next(I.st);
+      }
+      if (la.job_finished()) {
+        info.finished = true;
+        info.converged = la.converged();
+        info.non_contracting = la.non_contracting();
+        la.clear_job_finished();
+      }
+      if (status == LandingLookahead::Status::Running || budget <= 0) break;
+    }
+    info.running = la.running() || la.pending();
+    info.run = la.run();
+  }
+  const auto t8 = Clock::now();
+
+  const auto* t = tr.t;
+  out_.time_us.swing = elapsed_us(t[0], t[1]) + elapsed_us(t[2], t[3]);
+  out_.time_us.cog = elapsed_us(t[1], t[2]);
+  out_.time_us.qp = elapsed_us(t[3], t[4]);
+  out_.time_us.landing = elapsed_us(t[5], t[6]);
+  out_.time_us.kinematics = elapsed_us(t[6], t6);
   out_.time_us.checks = I.checks ? elapsed_us(t6, t7) : 0.0;
-  out_.time_us.total = elapsed_us(t0, t7) - elapsed_us(t4, t4c);
+  out_.time_us.lookahead = I.lookahead ? elapsed_us(t7, t8) : 0.0;
+  out_.time_us.total = elapsed_us(t[0], t8) - elapsed_us(t[4], t[5]);
   return out_;
 }
 

@@ -15,6 +15,8 @@
 #include "legmotion/common.hpp"
 #include "legmotion/control/corrected_command.hpp"
 #include "legmotion/footstep_plan.hpp"
+#include "legmotion/landing/landing_change_log.hpp"
+#include "legmotion/landing/landing_lookahead.hpp"
 #include "legmotion/model/robot_config.hpp"
 #include "legmotion/solver/leg_qp.hpp"
 #include "legmotion/swing/swing_trajectory.hpp"
@@ -62,6 +64,28 @@ struct GeneratorSettings {
   /// ... and at most this fast [m/s] (2 m/s: 1 cm per 5 ms cycle, up to 32 cm over the final
   /// approach of a 0.8 s swing).
   double reach_speed_limit = 2.0;
+  /// Predictive landing correction (issue 13, docs/pipeline.md "Landing prediction"): whenever a
+  /// landing is set or changed, run the generator's own stages ahead on a shadow state to the
+  /// touch-down of the swinging (or next) step and of the one after it, and adopt the landings
+  /// that landing modification B would end with (modified_by: reach), so that the COG generator
+  /// knows them a swing ahead instead of a few cycles before touch-down (the paper's Fig. 17).
+  /// false: the paper's behaviour (B alone, in the final approach). Needs landing_modification.
+  bool landing_prediction = true;
+  /// Shadow cycles run per control cycle at most (each costs about one cycle of the generator);
+  /// a look-ahead longer than this is spread over the following cycles.
+  int lookahead_cycles_per_step = 120;
+  /// Shadow runs of the fixed-point iteration at most (1 to 3).
+  int lookahead_max_runs = 3;
+  /// Steps predicted: 1 the swinging (or next) step, 2 also the one after it.
+  int lookahead_steps = 2;
+  /// Adopt only the part of a predicted move along the lateral axis of the sole the step lands
+  /// beside (docs/pipeline.md: the forward part of what B ends with is the swing's detour around
+  /// the support foot, and adopted a swing ahead it lengthens the step beyond the rear leg's
+  /// reach). false: the whole move.
+  bool lookahead_lateral_only = true;
+  /// A predicted landing closer than this to the commanded one is not adopted, and a run whose
+  /// residual is below it ends the iteration [m].
+  double lookahead_tolerance = 1e-3;
   /// Run the in-process verdict (verdict/walk_checks.hpp) at the end of every cycle; false times
   /// the core alone (PatternGenerator::checks() is then unavailable).
   bool checks = true;
@@ -89,6 +113,7 @@ struct RealizedFootstep {
   Pose2 realized;     ///< landing pose finally commanded (equals the actual landing)
   bool by_overlap = false;  ///< moved by the minimum translation, Sec. V-A
   bool by_reach = false;    ///< moved by the relaxation feedback, Eq. (10)-(11)
+  bool by_prediction = false;  ///< ... as predicted by the landing look-ahead (implies by_reach)
   bool landed = false;
 };
 
@@ -96,6 +121,7 @@ struct RealizedFootstep {
 struct StageTimes {
   double cog = 0, swing = 0, kinematics = 0, qp = 0, landing = 0;
   double checks = 0;  ///< the in-process verdict (WalkChecks::add), 0 when disabled
+  double lookahead = 0;  ///< the landing look-ahead's shadow cycles and adoption (0 when none ran)
   double total = 0;   ///< the whole step(), checks included (the corrected command's update excluded)
 };
 
@@ -126,6 +152,7 @@ struct CycleOutput {
   double min_distance = 0.0;      ///< smallest sphere-pair surface distance [m]
   QpStatus qp_status = QpStatus::Ok;
   bool footprints_changed = false;
+  LookaheadInfo lookahead;  ///< what the landing look-ahead did in this cycle
   StageTimes time_us;
 };
 
@@ -161,6 +188,8 @@ class PatternGenerator {
   const std::string& failure() const { return failure_; }
   int steps_completed() const;
   const std::vector<RealizedFootstep>& footprints() const { return footprints_; }
+  /// Every change of a commanded landing, when and why (landing_change_log.hpp).
+  const LandingChangeLog& landing_changes() const;
   const FootstepPlan& plan() const;
   const RobotModel& model() const;
   const GeneratorSettings& settings() const { return settings_; }
@@ -184,8 +213,7 @@ class PatternGenerator {
   const CommandOutput& command() const;
 
  private:
-  void refresh_overlap(std::size_t i);
-  void switch_support(Side s);
+  void adopt_predictions();
 
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -88,6 +88,7 @@ def _settings_from(scenario: Scenario, core) -> Any:
     s.damping = g.damping
     s.foot_margin = g.foot_margin
     s.com_feedback = g.com_feedback
+    s.landing_prediction = g.landing_prediction
     return s
 
 

@@ -164,6 +164,9 @@ class GeneratorOptions:
     # Added by this project (scenario-format.md allows added keys): the COM feedback on the
     # waist reference, 0 = the paper's constant waist-COG offset (docs/pipeline.md).
     com_feedback: float = 0.5
+    # Added by issue 13: predictive landing correction (GeneratorSettings::landing_prediction,
+    # docs/pipeline.md); false = the paper's landing modification alone.
+    landing_prediction: bool = True
 
 
 @dataclass(frozen=True)
@@ -428,6 +431,7 @@ def _parse_generator(node: _Node, control_period: float, period_line: Optional[i
         damping=node.number("damping", d.damping),
         foot_margin=node.number("foot_margin", d.foot_margin),
         com_feedback=node.number("com_feedback", d.com_feedback),
+        landing_prediction=node.boolean("landing_prediction", d.landing_prediction),
     )
     if opts.safety_distance < 0.0:
         raise node.err("safety_distance", f"must be non-negative, got {opts.safety_distance!r} m")

@@ -34,6 +34,12 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("waist_yaw_relaxation", &GeneratorSettings::waist_yaw_relaxation)
       .def_rw("waist_yaw_weight", &GeneratorSettings::waist_yaw_weight)
 
+      .def_rw("landing_prediction", &GeneratorSettings::landing_prediction)
+      .def_rw("lookahead_cycles_per_step", &GeneratorSettings::lookahead_cycles_per_step)
+      .def_rw("lookahead_max_runs", &GeneratorSettings::lookahead_max_runs)
+      .def_rw("lookahead_steps", &GeneratorSettings::lookahead_steps)
+      .def_rw("lookahead_lateral_only", &GeneratorSettings::lookahead_lateral_only)
+      .def_rw("lookahead_tolerance", &GeneratorSettings::lookahead_tolerance)
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
       .def_rw("checks", &GeneratorSettings::checks)
       .def_rw("check_limits", &GeneratorSettings::check_limits)
@@ -52,6 +58,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("realized", &RealizedFootstep::realized)
       .def_ro("by_overlap", &RealizedFootstep::by_overlap)
       .def_ro("by_reach", &RealizedFootstep::by_reach)
+      .def_ro("by_prediction", &RealizedFootstep::by_prediction)
       .def_ro("landed", &RealizedFootstep::landed);
 
   nb::class_<StageTimes>(m, "StageTimes")
@@ -62,7 +69,41 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("qp", &StageTimes::qp)
       .def_ro("landing", &StageTimes::landing)
       .def_ro("checks", &StageTimes::checks)
+      .def_ro("lookahead", &StageTimes::lookahead)
       .def_ro("total", &StageTimes::total);
+
+  nb::class_<LookaheadInfo>(m, "LookaheadInfo")
+      .def(readable_repr())
+      .def_ro("running", &LookaheadInfo::running)
+      .def_ro("shadow_cycles", &LookaheadInfo::shadow_cycles)
+      .def_ro("runs_completed", &LookaheadInfo::runs_completed)
+      .def_ro("run", &LookaheadInfo::run)
+      .def_ro("adopted", &LookaheadInfo::adopted)
+      .def_ro("adopted_steps", &LookaheadInfo::adopted_steps)
+      .def_ro("correction", &LookaheadInfo::correction)
+      .def_ro("residual", &LookaheadInfo::residual)
+      .def_ro("finished", &LookaheadInfo::finished)
+      .def_ro("converged", &LookaheadInfo::converged)
+      .def_ro("non_contracting", &LookaheadInfo::non_contracting)
+      .def_ro("latency", &LookaheadInfo::latency);
+
+  nb::enum_<LandingCause>(m, "LandingCause")
+      .value("Request", LandingCause::Request)
+      .value("Overlap", LandingCause::Overlap)
+      .value("Reach", LandingCause::Reach)
+      .value("Prediction", LandingCause::Prediction)
+      .value("Landed", LandingCause::Landed);
+
+  nb::class_<LandingChange>(m, "LandingChange")
+      .def(readable_repr())
+      .def_ro("step", &LandingChange::step)
+      .def_prop_ro("cause", [](const LandingChange& c) { return std::string(to_string(c.cause)); })
+      .def_ro("t_first", &LandingChange::t_first)
+      .def_ro("t_last", &LandingChange::t_last)
+      .def_ro("cycles", &LandingChange::cycles)
+      .def_ro("from_pose", &LandingChange::from)
+      .def_ro("to_pose", &LandingChange::to)
+      .def_ro("touch_down", &LandingChange::touch_down);
 
   nb::class_<CycleOutput>(m, "CycleOutput")
       .def(readable_repr())
@@ -88,6 +129,7 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("min_distance", &CycleOutput::min_distance)
       .def_prop_ro("qp_status", [](const CycleOutput& o) { return std::string(to_string(o.qp_status)); })
       .def_ro("footprints_changed", &CycleOutput::footprints_changed)
+      .def_ro("lookahead", &CycleOutput::lookahead)
       .def_ro("time_us", &CycleOutput::time_us);
 
   nb::class_<PatternGenerator>(m, "PatternGenerator",
@@ -106,6 +148,9 @@ void expose_pattern_generator(nb::module_& m) {
       .def("failure", &PatternGenerator::failure)
       .def("steps_completed", &PatternGenerator::steps_completed)
       .def("footprints", &PatternGenerator::footprints)
+      .def("landing_changes",
+           [](const PatternGenerator& g) { return g.landing_changes().entries(); },
+           "Every change of a commanded landing, when and why (LandingChange list).")
       .def("plan", &PatternGenerator::plan, nb::rv_policy::reference_internal)
       .def("qp_variables", &PatternGenerator::qp_variables)
       .def("qp_equalities", &PatternGenerator::qp_equalities)

@@ -46,6 +46,30 @@ CogGenerator::CogGenerator(const FootstepPlan* plan, const CogSettings& settings
   notify_plan_changed();
 }
 
+CogGenerator::CogGenerator(const CogGenerator& other, const FootstepPlan* plan)
+    : plan_(require_plan(plan)),
+      settings_(other.settings_),
+      zmp_(plan, other.zmp_.points()),
+      preview_(other.preview_),
+      com_z_(other.com_z_),
+      waist_offset_(other.waist_offset_),
+      cycle_(other.cycle_),
+      yaw_(other.yaw_),
+      yaw_rate_(other.yaw_rate_),
+      yaw_acc_(other.yaw_acc_),
+      state_(other.state_),
+      waist_(other.waist_) {}
+
+void CogGenerator::copy_state(const CogGenerator& other) {
+  preview_.copy_state(other.preview_);
+  cycle_ = other.cycle_;
+  yaw_ = other.yaw_;
+  yaw_rate_ = other.yaw_rate_;
+  yaw_acc_ = other.yaw_acc_;
+  state_ = other.state_;
+  waist_ = other.waist_;
+}
+
 void CogGenerator::notify_plan_changed() {
   const int n = preview_.preview_length();
   for (int j = 0; j <= n; ++j) preview_.set_reference(j, zmp_.at(sample_time(cycle_ + j)));

@@ -94,6 +94,14 @@ PreviewControl::PreviewControl(const CogSettings& settings) : settings_(settings
   reset(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
 }
 
+void PreviewControl::copy_state(const PreviewControl& other) {
+  state_ = other.state_;
+  previous_state_ = other.previous_state_;
+  input_ = other.input_;
+  window_ = other.window_;  // same size: no allocation
+  head_ = other.head_;
+}
+
 void PreviewControl::reset(const Eigen::Vector2d& position, const Eigen::Vector2d& reference) {
   state_.setZero();
   state_.row(0) = position.transpose();

@@ -49,6 +49,12 @@ class CogGenerator {
                const Eigen::Vector3d& initial_com, const Eigen::Vector3d& waist_offset,
                double initial_waist_yaw, const ZmpPoints& zmp_points = {});
 
+  /// A copy of `other` (gains, settings, state) that reads `plan` instead of other's plan.
+  CogGenerator(const CogGenerator& other, const FootstepPlan* plan);
+  /// Takes the state of `other` (built with the same settings and ZMP points), keeping this
+  /// generator's own plan: a shadow of `other` on a copy of its plan (the landing look-ahead,
+  /// landing/landing_lookahead.hpp). O(N), allocation-free.
+  void copy_state(const CogGenerator& other);
   /// Refreshes the whole preview window from the plan (O(N), allocation-free).
   void notify_plan_changed();
   /// Advances one control period (O(N), allocation-free).

@@ -54,6 +54,10 @@ class PreviewControl {
   /// std::runtime_error if the Riccati iteration does not converge).
   explicit PreviewControl(const CogSettings& settings);
 
+  /// Takes the state and the window of `other` (same settings: same gains and window length),
+  /// as a shadow of it (the landing look-ahead, landing/landing_lookahead.hpp). Allocation-free.
+  void copy_state(const PreviewControl& other);
+
   /// Puts both axes at rest at `position` and fills the whole window with `reference`.
   void reset(const Eigen::Vector2d& position, const Eigen::Vector2d& reference);
 

@@ -58,11 +58,14 @@ class SoleWatch:
             self.slide = max(self.slide, float(np.linalg.norm(M[:3, 3] - self.anchor[k][:3, 3])))
 
 
-def random_walk(cfg, model, seed):
-    """One random walk; returns (completed, failure, dmin) after checking every cycle."""
+def random_walk(cfg, model, seed, settings=None, keep=None):
+    """One random walk; returns (completed, failure, dmin) after checking every cycle (``keep``:
+    a list that receives the generator)."""
     rng = np.random.default_rng(seed)
-    gen = lm.PatternGenerator(cfg, lm.GeneratorSettings(), lm.Pose2(0.0, 0.095, 0.0),
+    gen = lm.PatternGenerator(cfg, settings or lm.GeneratorSettings(), lm.Pose2(0.0, 0.095, 0.0),
                               lm.Pose2(0.0, -0.095, 0.0), 0.4, 0.6)
+    if keep is not None:
+        keep.append(gen)
     n = 5
     x = 0.0
     for i in range(n):

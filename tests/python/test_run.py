@@ -178,8 +178,9 @@ def test_figures_can_be_redrawn_from_the_files(short_run, tmp_path):
 
 def test_a_walk_that_cannot_complete_still_writes_every_file(tmp_path):
     # a crossing step swung along a straight line (the conventional generator) is blocked by
-    # the collision dampers and stops short of its landing
-    text = SHORT.replace("events:", "generator: {swing_planner: straight}\nevents:")
+    # the collision dampers and stops short of its landing (the paper's late landing correction:
+    # with landing prediction, issue 13, the landing is moved where the straight swing reaches)
+    text = SHORT.replace("events:", "generator: {swing_planner: straight, landing_prediction: false}\nevents:")
     text = text.replace("x: 0.24, y: 0.095, yaw_deg: 5", "x: 0.30, y: -0.15")
     out = tmp_path / "out"
     result = run_scenario(parse_scenario(text), str(out), progress=False, figures=True)

@@ -103,10 +103,12 @@ footsteps:
 
 
 def test_a_completed_walk_that_would_tip_is_not_a_success(tmp_path):
-    """Landings beyond reach, corrected late: the multi-body ZMP leaves the support polygon.
-    The walk completes, but it is not a success, and the checker agrees."""
+    """Landings beyond reach, corrected late (the paper's landing modification alone, without
+    the prediction of issue 13): the multi-body ZMP leaves the support polygon. The walk
+    completes, but it is not a success, and the checker agrees."""
     out = tmp_path / "run"
-    result = run_scenario(parse_scenario(DEEPLY_CROSSED_FAST), str(out), progress=False, figures=False)
+    text = DEEPLY_CROSSED_FAST.replace("robot: hrp2like", "robot: hrp2like\ngenerator: {landing_prediction: false}")
+    result = run_scenario(parse_scenario(text), str(out), progress=False, figures=False)
     code, figures, fails = assert_agree(result.report, out)
     assert result.report["steps_completed"] == 5
     assert not result.success and result.exit_code == 1 and code == 1
@@ -114,6 +116,15 @@ def test_a_completed_walk_that_would_tip_is_not_a_success(tmp_path):
     failed = [n for n, c in result.report["checks"].items() if not c["passed"]]
     assert "zmp_outside_support_max" in failed
     assert "ZMP" in result.failure  # the first failed check, in the checker's words
+
+
+def test_the_same_walk_with_landing_prediction_is_a_success(tmp_path):
+    """The same landings, predicted a swing ahead (issue 13): a success, and the checker agrees."""
+    out = tmp_path / "run"
+    result = run_scenario(parse_scenario(DEEPLY_CROSSED_FAST), str(out), progress=False, figures=False)
+    code, figures, fails = assert_agree(result.report, out)
+    assert result.success and result.exit_code == 0 and code == 0, fails
+    assert figures["zmp_outside_support_max"] <= 0.005
 
 
 def test_a_start_stance_that_violates_the_safety_distance_is_refused(tmp_path):

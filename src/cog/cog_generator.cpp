@@ -54,6 +54,10 @@ CogGenerator::CogGenerator(const CogGenerator& other, const FootstepPlan* plan)
       com_z_(other.com_z_),
       waist_offset_(other.waist_offset_),
       cycle_(other.cycle_),
+      shift_pending_(other.shift_pending_),
+      shift_com_(other.shift_com_),
+      shift_velocity_(other.shift_velocity_),
+      shift_gain_(other.shift_gain_),
       yaw_(other.yaw_),
       yaw_rate_(other.yaw_rate_),
       yaw_acc_(other.yaw_acc_),
@@ -68,6 +72,10 @@ void CogGenerator::copy_state(const CogGenerator& other) {
   yaw_acc_ = other.yaw_acc_;
   state_ = other.state_;
   waist_ = other.waist_;
+  shift_pending_ = other.shift_pending_;
+  shift_com_ = other.shift_com_;
+  shift_velocity_ = other.shift_velocity_;
+  shift_gain_ = other.shift_gain_;
 }
 
 void CogGenerator::notify_plan_changed() {
@@ -76,8 +84,28 @@ void CogGenerator::notify_plan_changed() {
   refresh_outputs();
 }
 
+void CogGenerator::shift_toward(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+                                double time_constant) {
+  if (!(std::isfinite(time_constant) && time_constant >= 0.5 && time_constant <= 1e6))
+    throw InvalidArgument("time_constant", "must be between 0.5 s and 1e6 s");
+  if (!com.allFinite()) throw InvalidArgument("com", "must be finite");
+  if (!com_velocity.allFinite()) throw InvalidArgument("com_velocity", "must be finite");
+  shift_com_ = com;
+  shift_velocity_ = com_velocity;
+  shift_gain_ = 1.0 - std::exp(-settings_.control_period / time_constant);
+  shift_pending_ = true;
+}
+
 void CogGenerator::update() {
   const int n = preview_.preview_length();
+  if (shift_pending_) {
+    PreviewControl::AxesState delta = PreviewControl::AxesState::Zero();
+    const PreviewControl::AxesState& x = preview_.state();
+    delta.row(0) = shift_gain_ * (shift_com_.transpose() - x.row(0));
+    delta.row(1) = shift_gain_ * (shift_velocity_.transpose() - x.row(1));
+    preview_.shift_state(delta);
+    shift_pending_ = false;
+  }
   update_yaw();
   preview_.update(zmp_.at(sample_time(cycle_ + 1 + n)));
   ++cycle_;

@@ -41,7 +41,10 @@ import peers  # noqa: E402
 # leg): timed and labelled, but kept out of the aggregate numbers.
 EXPECTED_FAILURES = {"deeply_cross_legged_conventional"}
 REPLAY_SCENARIO = "cross_legged"
-STAGES = ("cog", "swing", "kinematics", "qp", "landing")
+STAGES = ("cog", "swing", "kinematics", "qp", "landing", "lookahead")
+#: A walk whose swinging landing is re-commanded every 20 ms for the whole swing (issue 13: the
+#: landing look-ahead runs after every change): C++ only, kept out of the totals.
+RECOMMANDED = "straight_walking_recommanded_20ms"
 
 
 def load_average() -> List[float]:
@@ -201,6 +204,23 @@ def main(argv=None) -> int:
         write_scenario_file(out, stem, prep, core)
         files.append(out)
         stems.append(stem)
+    # The look-ahead's cost under a stream of changes: straight walking, the landing of the
+    # swinging step re-commanded every 20 ms from its lift-off to its touch-down (alternately
+    # 1 cm left and right of its footstep; the changes inside the freeze window come back Frozen).
+    prep = prepare_run(load_scenario(os.path.join(ROOT, "scenarios", "straight_walking.yaml")))
+    out = os.path.join(work, "scenarios", RECOMMANDED + ".txt")
+    write_scenario_file(out, RECOMMANDED, prep, core)
+    plan = prep.generator.plan()
+    with open(out, "a") as fh:
+        fh.write(f"# {RECOMMANDED}: re-commanded every 20 ms\n")
+        for i, f in enumerate(prep.scenario.footsteps):
+            t, k = float(plan.step_start(i)), 0
+            while t < float(plan.landing_time(i)) - 1e-9:
+                dy = 0.01 if k % 2 == 0 else -0.01
+                fh.write(f"event {t!r} {i} {f.x!r} {f.y + dy!r} {math.radians(f.yaw_deg)!r}\n")
+                t += 0.02
+                k += 1
+    files.append(out)
 
     # 2. C++, under the default scheduler (the headline numbers), then once more under SCHED_FIFO
     # when allowed (as a control loop would run; on this kind of shared virtual machine it does
@@ -304,6 +324,8 @@ def main(argv=None) -> int:
                                                  if "sched_fifo" in cpp_runs else None),
             "cycle_us_after_20_cycles": allc["stages_us_after_20_cycles"]["total"],
             "cycle_us_fastest_pass": allc["total_us_fastest_pass"],
+            "cycle_us_fastest_pass_lookahead_cycles": allc.get("total_us_fastest_pass_lookahead_cycles"),
+            "lookahead_us_lookahead_cycles": allc.get("lookahead_us_lookahead_cycles"),
             "stages_us": {s: allc["stages_us"][s] for s in STAGES},
             "external_us": allc["stages_us"]["external"],
             "cycles_per_s": allc["cycles_per_s"],
@@ -315,6 +337,11 @@ def main(argv=None) -> int:
                                       "cycles_per_walk": s["cycles_per_walk"], "cycles_per_s": s["cycles_per_s"],
                                       "cycle_us": s["stages_us"]["total"], "qp": s["qp"],
                                       "allocations": s["allocations"],
+                                      "lookahead_us": s["stages_us"].get("lookahead"),
+                                      "lookahead_cycles_per_walk": s.get("lookahead_cycles_per_walk"),
+                                      "lookahead_us_lookahead_cycles": s.get("lookahead_us_lookahead_cycles"),
+                                      "cycle_us_fastest_pass_lookahead_cycles":
+                                          s.get("total_us_fastest_pass_lookahead_cycles"),
                                       "python_step_us": py_per.get(s["name"], {}).get("step_us")}
                           for s in cpp["scenarios"]},
             "python_step_us": peers.summarize(py_outer),
@@ -392,6 +419,9 @@ def print_table(r: Dict) -> None:
     if lm["cycle_us_sched_fifo"]:
         row("total, under SCHED_FIFO (C++)", lm["cycle_us_sched_fifo"])
     row(f"total, fastest of {r['passes']['cpp']} passes per cycle", lm["cycle_us_fastest_pass"])
+    if lm.get("cycle_us_fastest_pass_lookahead_cycles"):
+        row("  cycles running a look-ahead: total", lm["cycle_us_fastest_pass_lookahead_cycles"])
+        row("    their lookahead stage (all passes)", lm["lookahead_us_lookahead_cycles"])
     row("gen.step() from Python", lm["python_step_us"])
     if lm["python_binding_overhead_us"]:
         row("  binding overhead (Python - generator)", lm["python_binding_overhead_us"])
@@ -408,6 +438,15 @@ def print_table(r: Dict) -> None:
         print(f"  {name:<34} {ok[:3]:>4} {s['cycles_per_walk']:>8} {fmt(s['cycle_us']['median'], 7)} "
               f"{fmt(s['cycle_us']['p999'])} {fmt(s['cycle_us']['max'])} {s['cycles_per_s']:>9,.0f} {fmt(py, 9)}"
               + ("   expected failure, not in the totals" if s["expect_failure"] else ""))
+    print("\nlanding look-ahead per scenario [us]  cycles running one   their total, fastest pass: median    max"
+          "   their lookahead stage: median      max")
+    for name, s in lm["scenarios"].items():
+        n = s.get("lookahead_cycles_per_walk")
+        if not n:
+            continue
+        b, la = s["cycle_us_fastest_pass_lookahead_cycles"], s["lookahead_us_lookahead_cycles"]
+        print(f"  {name:<34} {n:>8}                 {fmt(b['median'])} {fmt(b['max'])}"
+              f"                  {fmt(la['median'])} {fmt(la['max'])}")
     rp = lm["replay"]
     if rp:
         print(f"\nSame per-cycle problems ({rp['scenario']}, {rp['cycles']} recorded cycles, open-loop replay); "

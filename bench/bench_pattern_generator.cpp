@@ -93,6 +93,13 @@ BENCH_SETTING(reach_lookahead)
 BENCH_SETTING(lookahead_speedup)
 BENCH_SETTING(reach_double_support_gain)
 BENCH_SETTING(max_double_support_extension)
+BENCH_SETTING(com_feedback)
+BENCH_SETTING(landing_prediction)
+BENCH_SETTING(lookahead_cycles_per_step)
+BENCH_SETTING(lookahead_max_runs)
+BENCH_SETTING(lookahead_steps)
+BENCH_SETTING(lookahead_lateral_only)
+BENCH_SETTING(lookahead_tolerance)
 #undef BENCH_SETTING
 
 bool set_setting(GeneratorSettings& s, const std::string& name, double v) {
@@ -101,6 +108,8 @@ bool set_setting(GeneratorSettings& s, const std::string& name, double v) {
   TRY(control_period) TRY(collision_avoidance) TRY(joint_limits) TRY(minkowski_planner) TRY(landing_modification)
   TRY(soft_waist_height) TRY(safety_distance) TRY(interaction_distance) TRY(damping) TRY(foot_margin)
   TRY(landing_tolerance) TRY(reach_deadband) TRY(swing_offset_ratio) TRY(freeze_window_ratio)
+  TRY(com_feedback) TRY(landing_prediction) TRY(lookahead_cycles_per_step) TRY(lookahead_max_runs)
+  TRY(lookahead_steps) TRY(lookahead_lateral_only) TRY(lookahead_tolerance)
 #undef TRY
   return false;
 }
@@ -312,19 +321,29 @@ std::string quoted(const std::string& s) {
 }
 
 // ---- per-cycle samples of walks ----------------------------------------------------------------
-constexpr int kStages = 7;  // external, total, cog, swing, kinematics, qp, landing
-const char* kStageNames[kStages] = {"external", "total", "cog", "swing", "kinematics", "qp", "landing"};
+constexpr int kStages = 8;  // external, total, cog, swing, kinematics, qp, landing, lookahead
+const char* kStageNames[kStages] = {"external", "total", "cog", "swing", "kinematics", "qp", "landing", "lookahead"};
 
 struct Samples {
   std::vector<double> v[kStages];
   std::vector<long> cycle;  // index of the cycle in its walk
+  std::vector<int> shadow;  // shadow cycles of the landing look-ahead in that cycle
   void reserve(std::size_t n) {
     for (auto& x : v) x.reserve(n);
     cycle.reserve(n);
+    shadow.reserve(n);
   }
   void append(const Samples& o) {
     for (int i = 0; i < kStages; ++i) v[i].insert(v[i].end(), o.v[i].begin(), o.v[i].end());
     cycle.insert(cycle.end(), o.cycle.begin(), o.cycle.end());
+    shadow.insert(shadow.end(), o.shadow.begin(), o.shadow.end());
+  }
+  /// Samples of stage i from the cycles that ran the look-ahead.
+  std::vector<double> lookahead_cycles(int i) const {
+    std::vector<double> out;
+    for (std::size_t k = 0; k < cycle.size(); ++k)
+      if (shadow[k] > 0) out.push_back(v[i][k]);
+    return out;
   }
   /// Samples of stage i from the cycles at index >= first of each walk.
   std::vector<double> from_cycle(int i, long first) const {
@@ -412,7 +431,9 @@ WalkResult walk(const ScenarioSpec& sc, Samples* samples, std::vector<ReplayCycl
       samples->v[4].push_back(o.time_us.kinematics);
       samples->v[5].push_back(o.time_us.qp);
       samples->v[6].push_back(o.time_us.landing);
+      samples->v[7].push_back(o.time_us.lookahead);
       samples->cycle.push_back(k);
+      samples->shadow.push_back(o.lookahead.shadow_cycles);
     }
     if (record) {
       rc.waist_ref_world = o.waist_reference;
@@ -718,6 +739,7 @@ int main(int argc, char** argv) {
      << ",\n  \"scenarios\": [\n";
   Samples all;
   std::vector<double> all_best;  // per (walk, cycle): the fastest of the passes
+  std::vector<double> all_best_lookahead;  // ... of the cycles that run a look-ahead
   long all_cycles = 0, all_alloc = 0, all_alloc_late = 0, all_late_cycles = 0, all_event_alloc = 0;
   std::vector<double> batch_seconds(static_cast<std::size_t>(batch_passes), 0.0);
   std::vector<long> batch_cycles(static_cast<std::size_t>(batch_passes), 0);
@@ -756,11 +778,19 @@ int main(int argc, char** argv) {
     // The walk is deterministic: every pass runs the same cycles. The fastest pass of each cycle
     // filters out interference from the rest of the machine, leaving the cost of the cycle itself.
     std::vector<double> best;
+    std::vector<char> runs_lookahead;
     for (std::size_t k = 0; k < mine.cycle.size(); ++k) {
       const std::size_t c = static_cast<std::size_t>(mine.cycle[k]);
-      if (c >= best.size()) best.resize(c + 1, std::numeric_limits<double>::infinity());
+      if (c >= best.size()) {
+        best.resize(c + 1, std::numeric_limits<double>::infinity());
+        runs_lookahead.resize(c + 1, 0);
+      }
       best[c] = std::min(best[c], mine.v[1][k]);
+      if (mine.shadow[k] > 0) runs_lookahead[c] = 1;
     }
+    std::vector<double> best_lookahead;  // the fastest pass of the cycles that run a look-ahead
+    for (std::size_t c = 0; c < best.size(); ++c)
+      if (runs_lookahead[c]) best_lookahead.push_back(best[c]);
     std::vector<double> rates;
     pause_bench();
     for (int p = 0; p < batch_passes; ++p) {
@@ -775,6 +805,7 @@ int main(int argc, char** argv) {
     if (!sc.expect_failure) {
       all.append(mine);
       all_best.insert(all_best.end(), best.begin(), best.end());
+      all_best_lookahead.insert(all_best_lookahead.end(), best_lookahead.begin(), best_lookahead.end());
       all_cycles += cycles;
       all_alloc += alloc;
       all_alloc_late += alloc_late;
@@ -789,7 +820,11 @@ int main(int argc, char** argv) {
        << ", \"equalities\": " << w.qp_equalities << ", \"inequalities\": " << w.qp_inequalities << "},\n"
        << "     \"allocations\": " << alloc << ", \"allocations_after_20_cycles\": " << alloc_late
        << ", \"event_allocations\": " << event_alloc << ",\n     \"cycles_per_s\": " << rates[rates.size() / 2]
-       << ",\n     \"total_us_fastest_pass\": " << json(stats(best)) << ",\n     \"stages_us\": {";
+       << ",\n     \"total_us_fastest_pass\": " << json(stats(best))
+       << ",\n     \"lookahead_cycles_per_walk\": " << best_lookahead.size()
+       << ",\n     \"total_us_fastest_pass_lookahead_cycles\": " << json(stats(best_lookahead))
+       << ",\n     \"lookahead_us_lookahead_cycles\": " << json(stats(mine.lookahead_cycles(7)))
+       << ",\n     \"stages_us\": {";
     for (int i = 0; i < kStages; ++i)
       js << (i ? ",\n                   " : "") << "\"" << kStageNames[i] << "\": " << json(stats(mine.v[i]));
     js << "}}" << (s + 1 < scenarios.size() ? "," : "") << "\n";
@@ -806,6 +841,8 @@ int main(int argc, char** argv) {
      << ", \"allocations_per_cycle\": " << (all_cycles ? static_cast<double>(all_alloc) / all_cycles : 0.0)
      << ", \"allocations_after_20_cycles\": " << all_alloc_late << ", \"cycles_after_20\": " << all_late_cycles
      << ", \"event_allocations\": " << all_event_alloc << ",\n    \"total_us_fastest_pass\": " << json(stats(all_best))
+     << ",\n    \"total_us_fastest_pass_lookahead_cycles\": " << json(stats(all_best_lookahead))
+     << ",\n    \"lookahead_us_lookahead_cycles\": " << json(stats(all.lookahead_cycles(7)))
      << ",\n    \"stages_us\": {";
   for (int i = 0; i < kStages; ++i)
     js << (i ? ",\n                  " : "") << "\"" << kStageNames[i] << "\": " << json(stats(all.v[i]));

@@ -12,6 +12,7 @@ waist_height.png            waist height and its reference                      
 cycle_time.png              computation time per control cycle                            15
 zmp_lateral.png             COG generator ZMP (thick) against the multi-body ZMP (thin)   16
 zmp_plan.png                planned ZMP against the COG generator's                       17
+landing_corrections.png     each landing change: when (before its touch-down), how far   10, 17
 ==========================  ===========================================================  =========
 
 :func:`write_figures` takes the columns of trajectory.csv as arrays; :func:`figures_from_run`
@@ -33,7 +34,8 @@ from matplotlib.patches import Polygon
 __all__ = ["FIGURE_NAMES", "write_figures", "figures_from_run", "load_trajectory"]
 
 FIGURE_NAMES = ("foot_trajectories.png", "knee_velocity_ratio.png", "distances.png",
-                "waist_height.png", "cycle_time.png", "zmp_lateral.png", "zmp_plan.png")
+                "waist_height.png", "cycle_time.png", "zmp_lateral.png", "zmp_plan.png",
+                "landing_corrections.png")
 _DPI = 120
 _LEFT, _RIGHT = "tab:blue", "tab:red"
 _BUDGET_US = 3000.0  # the paper's real-time budget for the generator on HRP-2 [us]
@@ -316,6 +318,43 @@ def _zmp_pair(cols, report, path, a: str, b: str, label_a: str, label_b: str, wh
     _save(fig, path)
 
 
+_CAUSE_STYLE = {"request": ("k", "s"), "overlap": ("tab:orange", "D"), "reach": ("tab:red", "o"),
+                "prediction": ("tab:green", "^"), "landed": ("tab:gray", "."), }
+
+
+def _landing_corrections(report, footprints, path):
+    """Every change of a commanded landing (footprints.json "corrections"): its time against the
+    step's touch-down, and how far it moved the landing (the paper's Fig. 17 is about the late
+    ones). A change merged over consecutive cycles is a segment from its first to its last cycle."""
+    fig = Figure(figsize=(8.0, 4.5))
+    ax = fig.add_subplot(1, 1, 1)
+    seen = set()
+    n = 0
+    for fp in footprints or []:
+        for c in fp.get("corrections") or []:
+            color, marker = _CAUSE_STYLE.get(c["cause"], ("tab:purple", "x"))
+            t0, t1 = c["t_first"] - c["touch_down"], c["t_last"] - c["touch_down"]
+            d = 100.0 * math.hypot(c["to"]["x"] - c["from"]["x"], c["to"]["y"] - c["from"]["y"])
+            label = c["cause"] if c["cause"] not in seen else None
+            seen.add(c["cause"])
+            if t1 > t0:
+                ax.plot([t0, t1], [d, d], color=color, linewidth=2.0)
+            ax.plot([t1], [d], marker=marker, color=color, linestyle="none", label=label)
+            ax.annotate(str(fp["step"]), (t1, d), textcoords="offset points", xytext=(3, 3), fontsize=7)
+            n += 1
+    ax.axvline(0.0, color="k", linewidth=0.8)
+    ax.axvspan(-0.15, 0.0, color="tab:red", alpha=0.08, label="last 0.15 s before touch-down")
+    ax.set_xlabel("time of the change - time of the step's touch-down [s]")
+    ax.set_ylabel("landing moved by [cm]")
+    ax.grid(True, linewidth=0.3)
+    if n == 0:
+        ax.text(0.5, 0.5, "no landing changed", transform=ax.transAxes, ha="center")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(_title(report, "Landing corrections (numbers: steps)"), fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+
+
 def _placeholder(path, report, name, error):
     fig = Figure(figsize=(6.0, 2.0))
     fig.text(0.02, 0.5, f"{name}: could not be drawn\n{error}"[:400], fontsize=8, va="center")
@@ -347,6 +386,7 @@ def write_figures(out_dir: str, cols: Dict[str, np.ndarray], report: dict, footp
         "zmp_plan.png": lambda p: _zmp_pair(
             cols, report, p, "zmp_plan", "zmp_ref", "planned (zmp_plan)",
             "COG pattern generator (zmp_ref)", "Planned ZMP and the COG generator's ZMP"),
+        "landing_corrections.png": lambda p: _landing_corrections(report, footprints, p),
     }
     paths, errors = [], []
     for name in FIGURE_NAMES:

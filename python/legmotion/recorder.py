@@ -297,6 +297,19 @@ class RunRecorder:
             entries.append({"step": step, "side": side_name(fp.side), "given": given,
                             "realized": realized, "modified_by": reasons, "landed": bool(fp.landed),
                             "landing_time": float(fp.landing_time)})
+            if getattr(fp, "by_prediction", False):
+                entries[-1]["predicted"] = True
+        # Every change of a commanded landing (issue 13, figures/landing_corrections.png).
+        changes = getattr(self.generator, "landing_changes", None)
+        if changes is not None:
+            for e in entries:
+                e["corrections"] = []
+            for c in changes():
+                if 0 <= c.step < len(entries):
+                    entries[c.step]["corrections"].append({
+                        "cause": c.cause, "t_first": float(c.t_first), "t_last": float(c.t_last),
+                        "cycles": int(c.cycles), "touch_down": float(c.touch_down),
+                        "from": _pose_dict(c.from_pose), "to": _pose_dict(c.to_pose)})
         return entries, warnings
 
     def _metrics(self, footprints, verdict) -> Dict[str, Any]:

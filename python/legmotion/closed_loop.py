@@ -41,7 +41,8 @@ from legmotion.simulate import (SIDES, PhysicsLog, RunTrajectory, SimulationSett
                                 initial_state)
 
 __all__ = ["ClosedLoopSettings", "ClosedLoopResult", "run_closed_loop", "noise_settings",
-           "NOISE_DEFAULTS", "extra_columns"]
+           "NOISE_DEFAULTS", "extra_columns", "stabilizer_settings",
+           "zmp_tracking", "landing_error"]
 
 #: Sensor noise defaults (standard deviation per 5 ms sample; docs/simulation.md).
 NOISE_DEFAULTS: Dict[str, Any] = {
@@ -65,6 +66,9 @@ class ClosedLoopSettings:
     #: Readings of the robot at rest before t = 0 (the simulation's initial state), through the
     #: same sensor noise, on which the estimator calibrates the gyro bias and the tilt [s].
     calibration_time: float = 5.0
+    #: Overrides of the ``StabilizerSettings`` fields (docs/stabilizer.md) for
+    #: ``controller="stabilizer"``, e.g. ``{"foot_damping": False}``.
+    stabilizer: Dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -96,6 +100,22 @@ def noise_settings(core, overrides: Dict[str, Any]):
                 (int(v) if k == "seed" else float(v)))
     s.validate()
     return s
+
+
+def stabilizer_settings(core, overrides: Dict[str, Any]):
+    """A ``StabilizerSettings`` with the defaults of docs/stabilizer.md and ``overrides``
+    (unknown names are refused)."""
+    st = core.StabilizerSettings()
+    for k, v in overrides.items():
+        if k.startswith("_") or not hasattr(st, k):
+            raise ValueError(f"stabilizer.{k}: unknown setting")
+        setattr(st, k, type(getattr(st, k))(v))
+    st.validate()
+    return st
+
+
+def _settings_dict(st) -> Dict[str, Any]:
+    return {k: getattr(st, k) for k in dir(st) if not k.startswith("_") and not callable(getattr(st, k))}
 
 
 def extra_columns(joint_names) -> List[str]:
@@ -188,7 +208,9 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
                     figures: bool = False) -> ClosedLoopResult:
     """Runs ``scenario`` (a :class:`Scenario` or a scenario file) closed loop and, when
     ``out_dir`` is given, writes the run folder. ``controller``: a ``legmotion.Controller``
-    (C++ or a Python subclass), or ``"pass_through"`` (None)."""
+    (C++ or a Python subclass), ``"pass_through"`` (None), ``"stabilizer"`` (the
+    :class:`legmotion.Stabilizer` of docs/stabilizer.md with ``settings.stabilizer``), or a
+    callable that takes the ``PatternGenerator`` and returns a controller."""
     from legmotion import run as runmod
     import mujoco
 
@@ -218,8 +240,12 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     cls.contact = cs
     if controller is None or controller == "pass_through":
         controller = core.PassThroughController()
+    elif controller == "stabilizer":
+        controller = core.Stabilizer(gen, stabilizer_settings(core, settings.stabilizer))
     elif isinstance(controller, str):
-        raise ValueError(f"controller: unknown {controller!r} (pass_through)")
+        raise ValueError(f"controller: unknown {controller!r} (pass_through, stabilizer)")
+    elif callable(controller) and not isinstance(controller, core.Controller):
+        controller = controller(gen)
     loop = core.ControlLoop(gen, cls, controller)
     sensor_model = core.SensorModel(noise_settings(core, settings.noise))
 
@@ -460,6 +486,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     ft_zmp_err = _ft_zmp_error(cols, n, sim.ft_in_sole["left"])
     closed = {
         "controller": controller.name(),
+        "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else None,
         "noise": ({"enabled": False} if settings.noise.get("enabled", True) is False else
                   {**NOISE_DEFAULTS, **settings.noise}),
         "sensor_delay_cycles": 1,
@@ -482,6 +509,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "zmp_tracking": zmp_tracking(cols, sc),
         "contact_events": touchdowns,
         "touchdown_timing": _touchdown_timing(touchdowns, data, sc),
+        "landing_error": landing_error(cols, footprints, sc),
     }
     # The verdict: the generator's in-process checks (output-format.md), the fall as a stop.
     from legmotion.recorder import _verdict
@@ -635,6 +663,34 @@ def zmp_tracking(cols, scenario) -> Dict[str, Any]:
         return {"rms": None, "p99": None, "max": None, "from": t0, "to": t1, "samples": 0}
     return {"rms": float(np.sqrt(np.mean(err ** 2))), "p99": float(np.percentile(err, 99)),
             "max": float(np.max(err)), "from": t0, "to": t1, "samples": int(err.size)}
+
+
+def landing_error(cols, footprints, scenario) -> Dict[str, Any]:
+    """Where each simulated sole stands against its realized footprint (``footprints.json``):
+    the ground-truth sole at the end of the double support after its landing, horizontal
+    distance [m] and yaw [deg]; the largest of each (None when no step landed)."""
+    t = np.asarray(cols["t"], dtype=float)
+    per, dmax, ymax = [], None, None
+    for fp in footprints:
+        i = int(fp["step"])
+        if not fp.get("landed") or i >= len(scenario.footsteps):
+            continue
+        st = scenario.footsteps[i]
+        te = scenario.landing_time(i) + st.double_support
+        k = int(np.argmin(np.abs(t - te)))
+        if abs(t[k] - te) > 0.01:
+            continue
+        p = "lsole" if fp["side"] == "left" else "rsole"
+        q = np.array([cols[f"gt_{p}_{a}"][k] for a in ("qx", "qy", "qz", "qw")], dtype=float)
+        R = _quat_xyzw_to_R(q)
+        yaw = math.degrees(math.atan2(R[1, 0], R[0, 0]))
+        rz = fp["realized"]
+        d = float(math.hypot(cols[f"gt_{p}_x"][k] - rz["x"], cols[f"gt_{p}_y"][k] - rz["y"]))
+        dy = float(abs((yaw - rz["yaw_deg"] + 180.0) % 360.0 - 180.0))
+        per.append({"step": i, "distance": d, "yaw_deg": dy})
+        dmax = d if dmax is None else max(dmax, d)
+        ymax = dy if ymax is None else max(ymax, dy)
+    return {"max_distance": dmax, "max_yaw_deg": ymax, "steps": per}
 
 
 def _stats(x) -> Dict[str, Optional[float]]:

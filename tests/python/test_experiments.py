@@ -22,9 +22,10 @@ REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((REPO / "scenarios").glob("*.yaml"))
 CHECK_RUN = (REPO / ".." / "shared" / "tools" / "check_run.py").resolve()
 EXPECTED_FAILURE = {"deeply_cross_legged_conventional"}
-BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional"}
+BASELINES = {"cross_legged_conventional", "deeply_cross_legged_conventional", "g1_cross_legged_conventional",
+             "talos_cross_legged_conventional"}
 # baselines whose feet collide by design (check_run.py --expect-collision)
-COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional"}
+COLLIDING = {"cross_legged_conventional", "g1_cross_legged_conventional", "talos_cross_legged_conventional"}
 # Open-loop playback in MuJoCo (issue 12 item 4: every shipped robot stays up on its walks): by
 # default the walks of the robots beyond hrp2like that test_simulate.py does not play already
 # (hrp2like: a two-step walk there; Talos straight walking there); LEGMOTION_LONG=1 plays every
@@ -253,8 +254,8 @@ def test_independent_checker_agrees(runs, name):
                                   if p.stem not in BASELINES and (LONG or p.stem in OPEN_LOOP)])
 def test_shipped_walk_stays_up_open_loop(runs, name):
     """Played open loop on stiff servos (legmotion simulate, default settings scaled to the robot):
-    measured max tilt 0.09 deg (G1 straight), 0.07 deg (G1 cross-legged), 0.20 deg (Talos
-    cross-legged), stance slip at most 2.1 mm; before the locked joints were held and G1's settings
+    measured max tilt 0.10 deg (G1 straight), 0.07 deg (G1 cross-legged), 0.20 deg (Talos
+    cross-legged), stance slip at most 2.4 mm; before the locked joints were held and G1's settings
     scaled, G1 straight walking fell at 1.69 s."""
     pytest.importorskip("mujoco")
     from legmotion.simulate import simulate_run

@@ -38,6 +38,9 @@ void expose_stabilizer(nb::module_& m) {
       .def_rw("max_height_rate", &StabilizerSettings::max_height_rate, "[m/s]")
       .def_rw("sag_compensation", &StabilizerSettings::sag_compensation)
       .def_rw("sag_time_constant", &StabilizerSettings::sag_time_constant, "[s]")
+      .def_rw("landing_hold", &StabilizerSettings::landing_hold)
+      .def_rw("max_landing_rate", &StabilizerSettings::max_landing_rate, "[m/s]")
+      .def_rw("landing_hold_height", &StabilizerSettings::landing_hold_height, "[m]")
       .def_rw("air_time_constant", &StabilizerSettings::air_time_constant, "T_air [s]")
       .def("validate", &StabilizerSettings::validate);
 

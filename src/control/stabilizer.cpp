@@ -109,6 +109,8 @@ void StabilizerSettings::validate() const {
   pos(air_time_constant, "air_time_constant");
   pos(max_height_rate, "max_height_rate");
   pos(sag_time_constant, "sag_time_constant");
+  pos(max_landing_rate, "max_landing_rate");
+  nonneg(landing_hold_height, "landing_hold_height");
 }
 
 Stabilizer::Stabilizer(const PatternGenerator& generator, const StabilizerSettings& settings)
@@ -288,8 +290,33 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
       if (f > 0.0) target[io] += dt * f / s.landing_damping;
     }
   }
+  // Early touch-down (the F/T contact of the swinging sole before the planned landing): the sole
+  // stays at the height where it touched while its reference still comes down (a bump, a sole
+  // that swings low): h_o = z_touch - z_ref, rising at most max_landing_rate.
+  const double z_ref = ref.swing_reference.z() - pS.z();
+  double fast_rise = 0.0;
+  if (!ds && s.landing_hold && ref.support == sup && !ref.double_support && ce.contact[io]) {
+    if (!holding_) {
+      holding_ = true;
+      touch_height_ = z_ref + h[io];
+      // a touch within landing_hold_height of the planned landing is the ordinary one (the
+      // force difference control takes it); above it, the sole stays there
+      hold_active_ = z_ref > s.landing_hold_height;
+    }
+    const double hold = touch_height_ - z_ref;
+    if (hold_active_ && hold > target[io]) {
+      fast_rise = hold - target[io];
+      target[io] = hold;
+    }
+  } else if (ds || !ce.contact[io]) {
+    holding_ = false;
+  }
   const double step = s.max_height_rate * dt;
-  for (int i = 0; i < 2; ++i) h[i] = clamp(h[i] + clamp(target[i] - h[i], step), s.max_height);
+  for (int i = 0; i < 2; ++i) {
+    double lim = step;
+    if (i == io && fast_rise > 0.0) lim = std::max(step, s.max_landing_rate * dt);
+    h[i] = clamp(h[i] + clamp(target[i] - h[i], lim), s.max_height);
+  }
 
   // ---- corrections, relative to the commanded support sole
   out.waist_offset = Eigen::Vector3d(0.0, 0.0, -h[is]);

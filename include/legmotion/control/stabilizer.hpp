@@ -29,7 +29,9 @@
 //   force difference      (h_o - h_s)' = -((f_o* - f_s*) - (f_o - f_s)) / D_z, and             (5)
 //   (double support)      every h_i' -= h_i / T_z   (Kajita 2010 Eq. 16-17; lipm's DFz)
 //   landing admittance    h_o' = max(0, f_o - f_dead) / D_l - h_o / T_air  while the other foot
-//   (single support)      should be in the air: an early touch-down yields instead of loading
+//   (single support)      should be in the air: an early touch-down yields instead of loading;
+//                         once its F/T sees contact the sole holds the height where it touched
+//                         (h_o >= z_touch - z_ref) until the planned landing
 //
 // The corrections are kept per physical foot (height h_i and tilt theta_i relative to the body),
 // so that they stay continuous when the generator's frame moves to the other sole:
@@ -88,6 +90,14 @@ struct StabilizerSettings {
   /// the measured swing sole height in the support frame, low-passed over sag_time_constant):
   /// without it the sole lands 30-50 ms early.
   bool sag_compensation = true;
+  /// An early touch-down (the swinging sole's F/T contact before the planned landing) holds the
+  /// sole at the height where it touched while its reference comes down, rising at most
+  /// max_landing_rate (a 5 mm bump, docs/simulation.md).
+  bool landing_hold = true;
+  double max_landing_rate = 0.1;  ///< [m/s]
+  /// [m] only a touch-down with the reference still this high above the ground holds (the
+  /// ordinary touch-down comes 0.2-0.6 mm early, docs/stabilizer.md)
+  double landing_hold_height = 0.002;
   double sag_time_constant = 0.1;  ///< [s]
   double air_time_constant = 0.05;  ///< T_air [s]: a foot in the air returns to the reference
   void validate() const;
@@ -132,6 +142,8 @@ class Stabilizer final : public Controller {
   Eigen::Vector3d prev_kin_com_ = Eigen::Vector3d::Zero(), kin_com_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d prev_ref_com_ = Eigen::Vector3d::Zero();
   Side prev_support_ = Side::Left;
+  bool holding_ = false, hold_active_ = false;
+  double touch_height_ = 0.0;
   double kin_meas_swing_z_ = 0.0, kin_cmd_swing_z_ = 0.0;
   Eigen::Vector2d error_rate_ = Eigen::Vector2d::Zero();
 };

@@ -91,6 +91,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--controller", choices=("pass_through", "stabilizer"), default="pass_through",
                      help="with --closed-loop: the controller between generator and servos "
                           "(default pass_through: open loop; stabilizer: docs/stabilizer.md)")
+    sim.add_argument("--push", metavar="TIME,FX,FY[,DURATION]", action="append", default=[],
+                     help="with --closed-loop: a horizontal force [N, world axes] on the waist "
+                          "link's origin from TIME [s] for DURATION [s] (default 0.1); repeatable "
+                          "(beside the scenario's pushes:)")
     sim.add_argument("--stabilizer-set", metavar="NAME=VALUE", action="append", default=[],
                      help="with --controller stabilizer: override one StabilizerSettings field "
                           "(repeatable, e.g. foot_damping=false)")
@@ -216,9 +220,11 @@ def _closed_loop(args) -> int:
             low = value.strip().lower()
             stab[name.strip()] = (low in ("1", "true", "yes", "on")) if low in (
                 "0", "1", "true", "false", "yes", "no", "on", "off") else float(value)
+        from legmotion.scenario import parse_push
+        pushes = [parse_push(p, scenario.end_time, k) for k, p in enumerate(args.push)]
         settings = ClosedLoopSettings(simulation=sim, duration=args.duration,
                                       noise={"enabled": False} if args.no_noise else {},
-                                      stabilizer=stab)
+                                      stabilizer=stab, pushes=pushes)
         if stab and args.controller != "stabilizer":
             raise ValueError("--stabilizer-set: only with --controller stabilizer")
         sim.validate()
@@ -262,6 +268,9 @@ def _simulate(args) -> int:
 
     if args.closed_loop:
         return _closed_loop(args)
+    if args.push:
+        sys.stderr.write("--push: only with --closed-loop\n")
+        return EXIT_REFUSED
 
     if not os.path.isfile(os.path.join(args.run_dir, "trajectory.csv")):
         sys.stderr.write(f"RUN_DIR: {args.run_dir} holds no trajectory.csv\n")

@@ -69,6 +69,8 @@ class ClosedLoopSettings:
     #: Overrides of the ``StabilizerSettings`` fields (docs/stabilizer.md) for
     #: ``controller="stabilizer"``, e.g. ``{"foot_damping": False}``.
     stabilizer: Dict[str, Any] = field(default_factory=dict)
+    #: Pushes (``legmotion.scenario.PushSpec``) applied beside the scenario's own ``pushes:``.
+    pushes: List[Any] = field(default_factory=list)
 
 
 @dataclass
@@ -340,6 +342,10 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     q_prev = np.asarray(out0.q, dtype=float).copy()
     v_prev = np.zeros(12)
     pending = list(sc.events)
+    pushes = sorted(list(sc.pushes) + list(settings.pushes), key=lambda p: p.time)
+    push_log = [{"time": p.time, "fx": p.fx, "fy": p.fy, "duration": p.duration,
+                 "impulse": [p.fx * p.duration, p.fy * p.duration], "applied_impulse": [0.0, 0.0],
+                 "angular_impulse_about_com": [0.0, 0.0, 0.0], "physics_steps": 0} for p in pushes]
     event_log: List[Dict[str, Any]] = []
     failure: Optional[str] = None
     stop_step: Optional[int] = None
@@ -385,6 +391,8 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         for j in range(1, sub + 1):
             a = j / sub
             d.ctrl[act] = q_prev + a * (q_next - q_prev) + ratio * (v_prev + a * (v_next - v_prev))
+            if pushes:
+                _apply_pushes(pushes, push_log, d, sim.root_body, kk * ss.timestep, ss.timestep)
             mujoco.mj_step(m, d)
             kk += 1
             log.record(d, kk)
@@ -510,6 +518,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "contact_events": touchdowns,
         "touchdown_timing": _touchdown_timing(touchdowns, data, sc),
         "landing_error": landing_error(cols, footprints, sc),
+        "pushes": push_log,
     }
     # The verdict: the generator's in-process checks (output-format.md), the fall as a stop.
     from legmotion.recorder import _verdict
@@ -663,6 +672,27 @@ def zmp_tracking(cols, scenario) -> Dict[str, Any]:
         return {"rms": None, "p99": None, "max": None, "from": t0, "to": t1, "samples": 0}
     return {"rms": float(np.sqrt(np.mean(err ** 2))), "p99": float(np.percentile(err, 99)),
             "max": float(np.max(err)), "from": t0, "to": t1, "samples": int(err.size)}
+
+
+def _apply_pushes(pushes, log, d, root: int, t: float, dt: float) -> None:
+    """Sets the root body's applied wrench for the physics step starting at ``t``: the sum of
+    the pushes active then, a horizontal force at the waist link's origin (MuJoCo applies
+    ``xfrc_applied`` at the body's centre of mass, hence the moment of the offset), and adds the
+    step's linear impulse and its angular impulse about the robot's centre of mass to ``log``."""
+    F = np.zeros(3)
+    for p, entry in zip(pushes, log):
+        if p.time - 1e-9 <= t < p.time + p.duration - 1e-9:
+            f = np.array([p.fx, p.fy, 0.0])
+            F += f
+            entry["physics_steps"] += 1
+            entry["applied_impulse"][0] += p.fx * dt
+            entry["applied_impulse"][1] += p.fy * dt
+            r = d.xpos[root] - d.subtree_com[0]  # waist origin relative to the whole COM
+            L = np.cross(r, f) * dt
+            for c in range(3):
+                entry["angular_impulse_about_com"][c] += float(L[c])
+    d.xfrc_applied[root, 0:3] = F
+    d.xfrc_applied[root, 3:6] = np.cross(d.xpos[root] - d.xipos[root], F)
 
 
 def landing_error(cols, footprints, scenario) -> Dict[str, Any]:

@@ -151,6 +151,30 @@ class EventSpec:
 
 
 @dataclass(frozen=True)
+class PushSpec:
+    """A horizontal force [N] (world axes) on the waist link's origin from ``time`` for
+    ``duration`` [s], in the closed-loop simulation only (``pushes:``, docs/simulation.md).
+    ``order`` is its position in the file."""
+
+    time: float
+    fx: float
+    fy: float
+    duration: float
+    order: int
+
+    @property
+    def impulse(self) -> Tuple[float, float]:
+        """The linear impulse [N s]."""
+        return (self.fx * self.duration, self.fy * self.duration)
+
+
+#: Bounds of a push (simulation): |force| at most MAX_PUSH_FORCE N, duration in (0, 5] s.
+MAX_PUSH_FORCE = 5000.0
+MAX_PUSH_DURATION = 5.0
+DEFAULT_PUSH_DURATION = 0.1
+
+
+@dataclass(frozen=True)
 class GeneratorOptions:
     collision_avoidance: bool = True
     joint_limits: bool = True
@@ -190,6 +214,8 @@ class Scenario:
     #: generator of the paper's Fig. 4): its verdict checks that they do, as
     #: ``check_run.py --expect-collision`` (project-added key ``expect_collision``).
     expect_collision: bool = False
+    #: Pushes on the simulated robot (closed loop only; project-added key ``pushes``), by time.
+    pushes: Tuple[PushSpec, ...] = ()
 
     def step_start(self, i: int) -> float:
         """Start of footstep i's single support [s]."""
@@ -472,11 +498,13 @@ def _resolve_robot(node: _Node, base_dir: Optional[str]) -> Tuple[str, str]:
 
 
 _TOP_KEYS = ("name", "robot", "control_period", "timing", "initial_double_support",
-             "final_double_support", "start", "footsteps", "events", "generator", "expect_collision")
+             "final_double_support", "start", "footsteps", "events", "generator", "expect_collision",
+             "pushes")
 _TIMING_KEYS = ("single_support", "double_support", "step_height")
 _POSE_KEYS = ("x", "y", "yaw_deg")
 _STEP_KEYS = ("side",) + _POSE_KEYS + _TIMING_KEYS
 _EVENT_KEYS = ("time", "step") + _POSE_KEYS
+_PUSH_KEYS = ("time", "fx", "fy", "duration")
 _GENERATOR_KEYS = tuple(f.name for f in dataclasses.fields(GeneratorOptions))
 
 
@@ -558,7 +586,49 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
         events.append(EventSpec(time, step, x, y, yaw_deg, k))
     events.sort(key=lambda e: (e.time, e.order))
 
-    return dataclasses.replace(scenario, events=tuple(events))
+    pushes: List[PushSpec] = []
+    for k, (item, path, line) in enumerate(root.items("pushes")):
+        node = _Node(item, path, line, _PUSH_KEYS)
+        pushes.append(_parse_push(node, end, k))
+    pushes.sort(key=lambda p: (p.time, p.order))
+
+    return dataclasses.replace(scenario, events=tuple(events), pushes=tuple(pushes))
+
+
+def _parse_push(node: "_Node", end: float, order: int) -> PushSpec:
+    time = node.number("time", required=True)
+    if time < 0.0:
+        raise node.err("time", f"must be non-negative, got {time:.6g} s")
+    if time > end + _TIME_TOLERANCE:
+        raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time:.6g} s")
+    fx = node.number("fx", required=True)
+    fy = node.number("fy", required=True)
+    if math.hypot(fx, fy) > MAX_PUSH_FORCE:
+        raise node.err("fx", f"the force is at most {MAX_PUSH_FORCE:g} N, got {math.hypot(fx, fy):.6g} N")
+    duration = node.number("duration", DEFAULT_PUSH_DURATION)
+    if not 0.0 < duration <= MAX_PUSH_DURATION:
+        raise node.err("duration", f"must be in (0, {MAX_PUSH_DURATION:g}] s, got {duration:.6g} s")
+    return PushSpec(time, fx, fy, duration, order)
+
+
+def parse_push(text: str, end: float = math.inf, order: int = 0) -> PushSpec:
+    """A push from the CLI form ``TIME,FX,FY[,DURATION]`` (s, N, N, s; default duration 0.1 s),
+    validated as the scenario's ``pushes:`` entries. Raises :class:`ScenarioError` naming --push."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) not in (3, 4):
+        raise ScenarioError("--push", f"expected TIME,FX,FY[,DURATION], got {text!r}")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise ScenarioError("--push", f"expected numbers TIME,FX,FY[,DURATION], got {text!r}") from None
+    if not all(math.isfinite(v) for v in vals):
+        raise ScenarioError("--push", f"every value must be finite, got {text!r}")
+    doc = dict(zip(_PUSH_KEYS, vals))
+    try:
+        return _parse_push(_Node(doc, "--push", None, _PUSH_KEYS), end, order)
+    except ScenarioError as e:
+        key = (e.key_path or "").rsplit(".", 1)[-1]
+        raise ScenarioError("--push", f"{key}: {e.reason}" if key else e.reason) from None
 
 
 def load_scenario(path: str) -> Scenario:

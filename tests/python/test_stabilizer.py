@@ -2,8 +2,6 @@
 cross-legged walking stay up within the ZMP bound of issue 18 with margin, the stabilizer with
 every stage off reproduces open loop, and switching each stage off shows in the metric (the F/T
 ZMP against zmp_ref, closed_loop.zmp_tracking). About 20 s on an idle core."""
-import math
-
 import numpy as np
 import pytest
 
@@ -19,22 +17,8 @@ import os  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-# Three straight steps (a short walk for the stage tests).
-SHORT = """
-name: three steps
-robot: hrp2like
-control_period: 0.005
-timing: {single_support: 0.7, double_support: 0.1, step_height: 0.07}
-initial_double_support: 0.6
-final_double_support: 0.6
-start:
-  left:  {x: 0.0, y: 0.095, yaw_deg: 0}
-  right: {x: 0.0, y: -0.095, yaw_deg: 0}
-footsteps:
-  - {side: right, x: 0.2, y: -0.095}
-  - {side: left,  x: 0.4, y: 0.095}
-  - {side: right, x: 0.4, y: -0.095}
-"""
+# Three straight steps (a short walk for the stage tests): the closed-loop tests' walk.
+from test_closed_loop import TWO_STEPS as SHORT  # noqa: E402
 
 STAGES = ("foot_damping", "force_difference", "sag_compensation", "landing_admittance",
           "dcm_feedback", "distribution")

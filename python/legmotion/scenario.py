@@ -574,11 +574,7 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
                                     "(1 hour) from the start to the end of the final double support")
     for k, (item, path, line) in enumerate(root.items("events")):
         node = _Node(item, path, line, _EVENT_KEYS)
-        time = node.number("time", required=True)
-        if time < 0.0:
-            raise node.err("time", f"must be non-negative, got {time:.6g} s")
-        if time > end + _TIME_TOLERANCE:
-            raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time:.6g} s")
+        time = _time_in_walk(node, end)
         step = node.integer("step", required=True)
         if not 0 <= step < len(steps):
             raise node.err("step", f"no footstep {step}: footsteps has indices 0..{len(steps) - 1}")
@@ -595,12 +591,18 @@ def parse_scenario(data: Any, base_dir: Optional[str] = None, source: Optional[s
     return dataclasses.replace(scenario, events=tuple(events), pushes=tuple(pushes))
 
 
-def _parse_push(node: "_Node", end: float, order: int) -> PushSpec:
+def _time_in_walk(node: "_Node", end: float) -> float:
+    """The required ``time`` of an event or a push: from 0 to the end of the walk [s]."""
     time = node.number("time", required=True)
     if time < 0.0:
         raise node.err("time", f"must be non-negative, got {time:.6g} s")
     if time > end + _TIME_TOLERANCE:
         raise node.err("time", f"is after the end of the walk ({end:.6g} s), got {time:.6g} s")
+    return time
+
+
+def _parse_push(node: "_Node", end: float, order: int) -> PushSpec:
+    time = _time_in_walk(node, end)
     fx = node.number("fx", required=True)
     fy = node.number("fy", required=True)
     if math.hypot(fx, fy) > MAX_PUSH_FORCE:

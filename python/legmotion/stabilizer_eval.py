@@ -30,7 +30,7 @@ from legmotion.simulate import SimulationSettings
 
 #: The shipped hrp2like scenarios whose ``legmotion run`` is a success (docs/simulation.md).
 SCENARIOS = ["straight_walking", "cross_legged", "wide_step_turning", "deeply_cross_legged",
-             "events_midswing", "turning_150", "wide_step_turning_right",
+             "events_midswing", "turning_150", "wide_step_turning_right", "push_walk",
              "cross_legged_conventional"]
 
 VARIANTS = ["nominal", "servo_3x_softer", "friction_0.6", "bump_5mm", "upper_body_+10%",

@@ -209,3 +209,36 @@ def _swinging(scenario, t: float) -> Optional[str]:
         if t0 <= t < t0 + s.single_support:
             return s.side
     return None
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """``python -m legmotion.survival [--scenario FILE] [--time T] [--controller C] DIRECTION...``:
+    the survivable impulse for each direction (one JSON line each)."""
+    import argparse
+    import json
+    import os
+
+    from legmotion.scenario import load_scenario
+
+    ap = argparse.ArgumentParser(prog="python -m legmotion.survival", description=main.__doc__.split("\n")[0])
+    ap.add_argument("directions", nargs="*", default=list(DIRECTIONS), help=", ".join(DIRECTIONS))
+    ap.add_argument("--scenario", default=os.path.join(os.getcwd(), "scenarios", "push_walk.yaml"))
+    ap.add_argument("--time", type=float, default=3.0, help="push time [s] (default 3.0: the right foot swings)")
+    ap.add_argument("--duration", type=float, default=0.1)
+    ap.add_argument("--controller", default="stabilizer", choices=("stabilizer", "pass_through"))
+    ap.add_argument("--max-impulse", type=float, default=40.0)
+    args = ap.parse_args(argv)
+    sc = load_scenario(args.scenario)
+    for d in args.directions:
+        r = survivable_impulse(lambda j: push_trial(sc, d, args.time, j, args.duration, args.controller),
+                               max_impulse=args.max_impulse)
+        print(json.dumps({"direction": d, "controller": args.controller, "push_time": args.time,
+                          **{k: r[k] for k in ("survivable_impulse", "first_failure", "non_monotone",
+                                               "successes_above_a_failure", "reached_max")},
+                          "trials": [(x["impulse"], x["survived"]) for x in r["trials"]]}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+    sys.exit(main())

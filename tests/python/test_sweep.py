@@ -166,7 +166,7 @@ def test_each_point_equals_legmotion_run(tmp_path, reference):
         assert tbl["min_distance"][i] == report["metrics"]["min_distance"], i
         # the verdict's numbers, exactly as report.json has them
         checks = report["checks"]
-        assert tbl["zmp_margin"][i] == -checks["zmp_outside_support_max"]["value"], i
+        assert min(tbl["zmp_margin"][i], 0.0) == -checks["zmp_outside_support_max"]["value"], i
         failed = [n for n, c in checks.items() if not c["passed"] and c.get("enforced", True)]
         assert tbl["failed_check"][i] == ("" if report["success"] else (failed[0] if failed else "completed")), i
         assert tbl["outcome"][i] == ("success" if report["success"] else "failed"), i
@@ -221,6 +221,7 @@ def test_the_table_holds_every_point_with_its_results(reference):
     assert all(m for m, y in zip(t["modified_by"], t["landing_y"]) if y == 0.0)
     assert all(c == 240 for c in t["cycles"])
     assert all(math.isfinite(z) for z in t["zmp_margin"])
+    assert t["zmp_margin"][t["point"].index(3)] > 0.0  # the nominal step (x 0.2, y 0.19): ZMP inside
     assert (out / "map.npz").exists()
     assert sorted(os.listdir(out / "figures")) == ["map.png"]
     assert not (out / "parts").exists()
@@ -251,7 +252,7 @@ def test_a_ray_cluster_of_two_workers_gives_the_same_table(tmp_path, reference):
     script = (f"set -e; ip link set lo up; "
               f"{ray} start --head --num-cpus 2 --port 6379 --disable-usage-stats "
               f"--include-dashboard=false --temp-dir {temp} >/dev/null; "
-              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q || rc=$?; "
+              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q --debug || rc=$?; "
               f"{ray} stop --force >/dev/null 2>&1 || true; exit $rc")
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PATH=bindir + os.pathsep + os.environ["PATH"])
     r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,

@@ -45,6 +45,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from legmotion.hull import convex_hull_2d
+
 __all__ = ["SimulationSettings", "SimulationModel", "SimulationResult", "build_model", "PhysicsLog",
            "initial_state", "robot_scaling", "settings_for_robot", "REFERENCE_SOLE_TO_STANCE",
            "load_run_trajectory", "simulate_trajectory", "simulate_run", "RunTrajectory",
@@ -462,26 +464,6 @@ def _yaw(quat_wxyz: np.ndarray) -> float:
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    pts = sorted(set(map(tuple, np.round(points, 12))))
-    if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def _signed_margin(p: np.ndarray, hull: np.ndarray) -> float:
     """Distance from p to the boundary of the convex polygon (CCW), positive inside."""
     if len(hull) < 3:
@@ -746,7 +728,7 @@ def _metrics(sim, traj, time, waist, soles, force, cop, zmp, tilt, control_time,
                 for c in sim.sole_polygons.get(side, sim.sole_polygon):
                     corners.append((soles[side][k, 0:3] + R @ np.array([c[0], c[1], 0.0]))[0:2])
         if corners and np.all(np.isfinite(control_zmp[i])):
-            margins[i] = _signed_margin(control_zmp[i], _hull(np.array(corners)))
+            margins[i] = _signed_margin(control_zmp[i], convex_hull_2d(np.array(corners)))
     finite = np.isfinite(margins)
     min_margin_i = int(np.nanargmin(margins)) if finite.any() else None
 

@@ -45,7 +45,8 @@ def _quat_R(q) -> np.ndarray:
 
 
 def _hull_contains(points: np.ndarray, p: np.ndarray) -> bool:
-    from legmotion.simulate import _hull, _signed_margin
+    from legmotion.hull import convex_hull_2d as _hull
+    from legmotion.simulate import _signed_margin
     return _signed_margin(p, _hull(points)) >= 0.0
 
 
@@ -94,7 +95,8 @@ def survival(result, push_time: float) -> Dict[str, Any]:
     dcm = mz.com[:, :2] + mz.com_velocity[:, :2] / omega
     poly = np.asarray(robot["sole_polygon"], dtype=float)
     worst_margin = math.inf
-    from legmotion.simulate import _hull, _signed_margin
+    from legmotion.hull import convex_hull_2d as _hull
+    from legmotion.simulate import _signed_margin
     for j, k in enumerate(range(k0, n)):
         pts = []
         for side, f, p in (("left", "lforce_z", "lsole"), ("right", "rforce_z", "rsole")):

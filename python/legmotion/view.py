@@ -50,6 +50,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from legmotion.hull import convex_hull_2d
+
 __all__ = ["VIEW_FILE", "ViewSettings", "GhostTrajectory", "ViewResult", "write_view",
            "build_view_html", "ghost_from_columns", "ghost_from_simulation"]
 
@@ -429,27 +431,6 @@ def _frame_rows(t: np.ndarray, frame_rate: float) -> np.ndarray:
     return rows
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    pts = sorted(set(map(tuple, np.round(points, 12))))
-    if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: List[tuple] = []
-    upper: List[tuple] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def _sole_corners(pose7: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     R = _rotation(pose7[3:7])
     pts = np.column_stack([polygon, np.zeros(len(polygon))])
@@ -703,7 +684,7 @@ def build_view_html(run, ghost: Optional[GhostTrajectory] = None,
         if not standing:
             continue
         pts = np.vstack([_sole_corners(soles[s][r], polygons[s]) for s in standing])
-        h = _hull(pts)
+        h = convex_hull_2d(pts)
         sup_ext[i] = [h[:, 0].min(), h[:, 0].max(), h[:, 1].min(), h[:, 1].max()]
     status_all = [str(s) for s in cols.get("qp_status", np.array(["ok"] * len(t_all)))]
     words = ["ok"] + sorted(set(status_all) - {"ok"})

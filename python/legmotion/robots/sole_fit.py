@@ -17,6 +17,8 @@ from typing import List, Sequence
 
 import numpy as np
 
+from legmotion.hull import convex_hull_2d
+
 __all__ = ["SoleFitSettings", "SoleFit", "fit_sole", "convex_hull_2d", "polygon_area",
            "inset_polygon", "inside_distance"]
 
@@ -47,27 +49,6 @@ class SoleFit:
     face_area: float  # [m^2] area of the contact face's convex hull
     face_points: int
     tilt_deg: float  # angle between the fitted normal and "down"
-
-
-def convex_hull_2d(points: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull (Andrew's monotone chain), without collinear points."""
-    P = sorted(set(map(tuple, np.round(np.asarray(points, dtype=float), 12))))
-    if len(P) < 3:
-        return np.array(P)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in P:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(P):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
 
 
 def polygon_area(poly: Sequence[Sequence[float]]) -> float:

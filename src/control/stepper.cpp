@@ -18,11 +18,6 @@ void nonneg(double v, const char* field) {
   if (!std::isfinite(v) || v < 0.0) throw InvalidArgument(field, "must be a non-negative finite number");
 }
 
-ConvexPolygon polygon_of(const RobotConfig& robot, Side s) {
-  const std::vector<Eigen::Vector2d>& v = robot.sole_polygon_of(s);
-  return ConvexPolygon::from_points(v.data(), static_cast<int>(v.size()));
-}
-
 Pose2 pose2_of(const Eigen::Isometry3d& T) {
   return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
 }
@@ -63,10 +58,7 @@ Stepper::Stepper(PatternGenerator& generator, const StepperSettings& settings)
   dt_ = generator.settings().control_period;
   foot_margin_ = generator.settings().foot_margin;
   const RobotConfig& robot = generator.models()->config();
-  for (Side s : {Side::Left, Side::Right}) {
-    stance_sole_[index(s)] = polygon_of(robot, s);
-    swing_sole_[index(s)] = stance_sole_[index(s)];
-  }
+  for (Side s : {Side::Left, Side::Right}) sole_[index(s)] = ConvexPolygon::from_points(robot.sole_polygon_of(s));
   nominal_.resize(std::max<std::size_t>(generator.footprints().capacity(), 1));
 }
 
@@ -154,7 +146,7 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   // forbidden region of the stance sole, so that neither it nor the way to it overlaps.
   const StanceFrame F(stance, swing);
   const ConvexPolygon region =
-      forbidden_region(stance, d.nominal.yaw, stance_sole_[index(other(swing))], swing_sole_[index(swing)], foot_margin_);
+      forbidden_region(stance, d.nominal.yaw, sole_[index(other(swing))], sole_[index(swing)], foot_margin_);
   Eigen::Vector2d q = F.local(u);
   if (q.y() < 0.0 || region.contains(u)) {
     double front = -1e9, back = 1e9;

@@ -94,7 +94,7 @@ class Stepper {
   std::vector<Pose2> nominal_;          // u_nom of every step (capacity: max_footsteps)
   std::size_t known_ = 0;               // steps whose u_nom is recorded
   Pose2 commanded_;                     // the landing last sent for step_
-  ConvexPolygon stance_sole_[2], swing_sole_[2];
+  ConvexPolygon sole_[2];  // each foot's outline, in its sole frame
   double foot_margin_ = 0.03;
   StepperDecision decision_;
 };

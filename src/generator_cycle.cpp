@@ -54,6 +54,8 @@ void CycleState::assign(const CycleState& o) {
   support = o.support;
   support_world = o.support_world;
   held_other = o.held_other;
+  swing_velocity = o.swing_velocity;
+  swing_velocity_valid = o.swing_velocity_valid;
   swinging = o.swinging;
   landed = o.landed;
   failed = o.failed;
@@ -160,8 +162,51 @@ void run_cycle(const CycleContext& ctx, CycleState& s, LegQp& qp, CycleHooks* ho
   s.qp_in.swing_sole = swing_ref;
   s.qp_in.swing_relaxed = single;
   s.qp_in.single_support_phase = single ? s.swing.phase() : 0.0;
-  const LegQpResult& r = qp.solve(s.qp_in);
+  const LegQpResult* rp = &qp.solve(s.qp_in);
+  // e of Eq. (9) against the reference as posed, for landing modification B: with the rate
+  // limit below, b_xy - J_xy qdot of the unlimited required velocity b_xy (in the final approach
+  // a sole the limit keeps from its landing in time is held back like one a constraint holds).
+  Eigen::Vector2d e_reach = rp->e.head<2>();
+  // Velocity-step limit of the swing sole (issue 13 item 3f). Where a constraint stops holding
+  // the sole (a collision damper releasing it, the end of a reach limit), e falls to 0 and the
+  // sole snaps back to its reference at the task gain K (half the pose error per cycle): a jump of
+  // the commanded sole velocity. If the horizontal velocity J_xy qdot would change by more than
+  // swing_velocity_step from the last cycle's, the x, y rows are solved once more with the
+  // required velocity moved to within that step of the last velocity. Those rows carry the free
+  // relaxation e_x, e_y, so the second problem has the same feasible joint velocities: every
+  // damper (Eq. 2-6) holds as before, and where one forces a larger change, e takes it.
+  trace.velocity_limited = false;
+  // Not in the final approach (t_remain <= t_offset): there the sole must reach its landing by
+  // touch-down, and a limited catch-up lands it short (measured: 7-11 mm on the deeply crossed
+  // walks, or a step at touch-down where the held sole stops).
+  const bool before_final_approach = single && s.swing.remaining() > s.swing.t_offset() + 1e-9;
+  if (before_final_approach && set.swing_velocity_step > 0.0 && s.swing_velocity_valid &&
+      rp->status == QpStatus::Ok) {
+    const Eigen::Vector2d v = s.kin.swing_sole_jacobian.topRows<2>() * rp->qdot;
+    const Eigen::Vector2d dv = v - s.swing_velocity;
+    const Eigen::Vector2d b = v + rp->e.head<2>();  // the required velocity (J qdot + e = b)
+    const double nb = (b - s.swing_velocity).norm();
+    if (dv.norm() > set.swing_velocity_step && nb > set.swing_velocity_step) {
+      // b_xy = v_ref + K (p_ref - p) becomes w, within the step of the last velocity: the
+      // reference at the sole, velocity w.
+      const Eigen::Vector2d w = s.swing_velocity + (b - s.swing_velocity) * (set.swing_velocity_step / nb);
+      TaskReference& ref = s.qp_in.swing_sole;
+      ref.velocity.head<2>() = w;
+      ref.pose.translation().head<2>() = s.kin.swing_sole_in_support.translation().head<2>();
+      const LegQpResult& r2 = qp.solve(s.qp_in);
+      if (r2.status == QpStatus::Ok) trace.velocity_limited = true;
+      e_reach = b - s.kin.swing_sole_jacobian.topRows<2>() * r2.qdot;
+      rp = &r2;
+    }
+  }
+  const LegQpResult& r = *rp;
   trace.result = &r;
+  if (single && (r.status == QpStatus::Ok || r.status == QpStatus::RelaxedTasks)) {
+    s.swing_velocity = s.kin.swing_sole_jacobian.topRows<2>() * r.qdot;
+    s.swing_velocity_valid = true;
+  } else {
+    s.swing_velocity_valid = false;
+  }
   s.q += r.qdot * dt;
   trace.t[4] = Clock::now();
   // The corrected command on this cycle's tasks, before landing modification B (timed apart).
@@ -173,7 +218,7 @@ void run_cycle(const CycleContext& ctx, CycleState& s, LegQp& qp, CycleHooks* ho
   // earlier, e mostly measures transient detours around the support leg, which the stiff end
   // of the swing takes back, and must not move the footprint (docs/pipeline.md).
   if (single && set.landing_modification && s.swing.remaining() <= s.swing.t_offset() + 1e-9) {
-    Eigen::Vector2d e = r.e.head<2>();
+    Eigen::Vector2d e = e_reach;
     for (int k = 0; k < 2; ++k) {
       const double a = std::abs(e[k]) - set.reach_deadband;
       e[k] = a > 0.0 ? std::copysign(a, e[k]) : 0.0;

@@ -73,6 +73,10 @@ void GeneratorSettings::validate() const {
     throw InvalidArgument("lookahead_max_runs", "must be 1, 2 or 3");
   if (!std::isfinite(lookahead_tolerance) || lookahead_tolerance <= 0.0 || lookahead_tolerance > 0.05)
     throw InvalidArgument("lookahead_tolerance", "must be in (0, 0.05] m");
+  if (!std::isfinite(swing_velocity_step) || swing_velocity_step < 0.0 || swing_velocity_step > 10.0)
+    throw InvalidArgument("swing_velocity_step", "must be between 0 and 10 m/s");
+  if (!std::isfinite(lookahead_zmp_trigger) || std::abs(lookahead_zmp_trigger) > 0.1)
+    throw InvalidArgument("lookahead_zmp_trigger", "must be in [-0.1, 0.1] m");
   if (interaction_distance <= safety_distance)
     throw InvalidArgument("interaction_distance", "must be larger than safety_distance");
   if (checks) check_limits.validate();
@@ -287,7 +291,8 @@ PatternGenerator::PatternGenerator(std::shared_ptr<const RobotModels> models, co
   if (settings_.landing_prediction && settings_.landing_modification)
     I.lookahead.reset(new LandingLookahead(I.ctx, I.st, qs, max_footsteps, settings_.lookahead_max_runs,
                                            settings_.lookahead_tolerance, settings_.lookahead_steps,
-                                           settings_.lookahead_lateral_only));
+                                           settings_.lookahead_lateral_only, settings_.lookahead_adopt_always,
+                                           settings_.lookahead_zmp_trigger));
 }
 
 PatternGenerator::~PatternGenerator() = default;
@@ -517,7 +522,7 @@ const CycleOutput& PatternGenerator::step() {
   info = LookaheadInfo{};
   if (I.lookahead) {
     LandingLookahead& la = *I.lookahead;
-      if (tr.swing_started) la.request(I.st.cycle, false);
+    if (tr.swing_started) la.request(I.st.cycle, false);
     info.residual = la.residual();
     int budget = settings_.lookahead_cycles_per_step;
     for (int round = 0; round < 2 * settings_.lookahead_max_runs + 2 && (la.pending() || la.running()); ++round) {
@@ -528,6 +533,7 @@ const CycleOutput& PatternGenerator::step() {
       if (status == LandingLookahead::Status::RunCompleted) {
         ++info.runs_completed;
         info.residual = la.residual();
+        info.zmp_outside = la.zmp_outside();
         if (la.residual() >= la.tolerance()) adopt_predictions();
         la.next(I.st);
       }
@@ -535,6 +541,7 @@ const CycleOutput& PatternGenerator::step() {
         info.finished = true;
         info.converged = la.converged();
         info.non_contracting = la.non_contracting();
+        info.balanced = la.balanced();
         la.clear_job_finished();
       }
       if (status == LandingLookahead::Status::Running || budget <= 0) break;

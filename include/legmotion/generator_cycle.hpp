@@ -51,6 +51,10 @@ struct CycleState {
   Side support = Side::Left;                                        ///< frame of the QP (and of kin)
   Eigen::Isometry3d support_world = Eigen::Isometry3d::Identity();  ///< fixed while that sole stands
   Eigen::Isometry3d held_other = Eigen::Isometry3d::Identity();     ///< the other sole in S, while it stands
+  /// The swing sole's commanded horizontal velocity of the last single-support cycle, in S
+  /// (J_xy qdot), for the velocity-step limit (GeneratorSettings::swing_velocity_step).
+  Eigen::Vector2d swing_velocity = Eigen::Vector2d::Zero();
+  bool swing_velocity_valid = false;
   int swinging = -1;  ///< step being swung, -1 none
   int landed = 0;     ///< steps completed
   bool failed = false;
@@ -76,6 +80,7 @@ struct CycleHooks {
 struct CycleTrace {
   using Clock = std::chrono::steady_clock;
   const LegQpResult* result = nullptr;
+  bool velocity_limited = false;       ///< the swing row's reference was rate-limited (a second solve)
   bool single = false;
   bool swing_started = false;          ///< a swing started this cycle (a landing is set: Sec. IV)
   bool stopped = false;                ///< the cycle did not run (finished, failed or a missed landing)

@@ -68,6 +68,11 @@ struct GeneratorSettings {
   /// ... and at most this fast [m/s] (2 m/s: 1 cm per 5 ms cycle, up to 32 cm over the final
   /// approach of a 0.8 s swing).
   double reach_speed_limit = 2.0;
+  /// [m/s] largest change of the swing sole's commanded horizontal velocity in one cycle where
+  /// no constraint forces more (issue 13 item 3f: the hand-back of a collision damper or reach
+  /// limit to the relaxed rows); 0 disables. Exceeded, the cycle's x, y rows are solved again
+  /// with the required velocity limited (generator_cycle.cpp); the dampers stay hard constraints.
+  double swing_velocity_step = 0.08;
   /// Predictive landing correction (issue 13, docs/pipeline.md "Landing prediction"): whenever a
   /// landing is set or changed, run the generator's own stages ahead on a shadow state to the
   /// touch-down of the swinging (or next) step and of the one after it, and adopt the landings
@@ -87,6 +92,13 @@ struct GeneratorSettings {
   /// the support foot, and adopted a swing ahead it lengthens the step beyond the rear leg's
   /// reach). false: the whole move.
   bool lookahead_lateral_only = true;
+  /// false: a job adopts only when its first run (late correction alone, from the current state)
+  /// takes the shadow's cart-table ZMP farther than lookahead_zmp_trigger outside the support
+  /// polygon; otherwise nothing is adopted and the walk is the paper's (issue 13 item 3b: where
+  /// late correction works, prediction leaves the landings alone). true: always adopt.
+  bool lookahead_adopt_always = false;
+  /// [m] in [-0.1, 0.1]; negative: trigger that far inside the support polygon already.
+  double lookahead_zmp_trigger = 0.0;
   /// A predicted landing closer than this to the commanded one is not adopted, and a run whose
   /// residual is below it ends the iteration [m].
   double lookahead_tolerance = 1e-3;

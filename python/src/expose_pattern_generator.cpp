@@ -42,6 +42,9 @@ void expose_pattern_generator(nb::module_& m) {
       .def_rw("lookahead_steps", &GeneratorSettings::lookahead_steps)
       .def_rw("lookahead_lateral_only", &GeneratorSettings::lookahead_lateral_only)
       .def_rw("lookahead_tolerance", &GeneratorSettings::lookahead_tolerance)
+      .def_rw("swing_velocity_step", &GeneratorSettings::swing_velocity_step)
+      .def_rw("lookahead_adopt_always", &GeneratorSettings::lookahead_adopt_always)
+      .def_rw("lookahead_zmp_trigger", &GeneratorSettings::lookahead_zmp_trigger)
       .def_rw("freeze_window_ratio", &GeneratorSettings::freeze_window_ratio)
       .def_rw("min_remaining_swing", &GeneratorSettings::min_remaining_swing)
       .def_rw("checks", &GeneratorSettings::checks)
@@ -90,7 +93,9 @@ void expose_pattern_generator(nb::module_& m) {
       .def_ro("finished", &LookaheadInfo::finished)
       .def_ro("converged", &LookaheadInfo::converged)
       .def_ro("non_contracting", &LookaheadInfo::non_contracting)
-      .def_ro("latency", &LookaheadInfo::latency);
+      .def_ro("latency", &LookaheadInfo::latency)
+      .def_ro("zmp_outside", &LookaheadInfo::zmp_outside)
+      .def_ro("balanced", &LookaheadInfo::balanced);
 
   nb::enum_<LandingCause>(m, "LandingCause")
       .value("Request", LandingCause::Request)

@@ -11,10 +11,47 @@
 
 namespace legmotion {
 
+namespace {
+
+// Signed distance of the shadow's cart-table ZMP outside the support polygon of the cycle just
+// run (the support sole, or both soles' hull in double support), allocation-free. Outside it is
+// the largest edge distance (a lower bound of the Euclidean one, exact in sign); inside, minus
+// the distance to the nearest edge.
+double zmp_outside_support(const CycleContext& ctx, const CycleState& s, bool single) {
+  Eigen::Vector2d pts[2 * ConvexPolygon::kMaxVertices];
+  Eigen::Vector2d hull[2 * ConvexPolygon::kMaxVertices + 1];
+  int n = 0;
+  auto add = [&](Side side, const Eigen::Isometry3d& T) {
+    const ConvexPolygon& poly = ctx.sole[index(side)];
+    for (int i = 0; i < poly.size(); ++i)
+      pts[n++] = (T * Eigen::Vector3d(poly.vertex(i).x(), poly.vertex(i).y(), 0.0)).head<2>();
+  };
+  add(s.support, s.support_world);
+  if (!single) add(other(s.support), s.support_world * s.held_other);
+  const int h = convex_hull(pts, n, hull);
+  const Eigen::Vector2d p = s.cog->state().zmp_ref;
+  if (h < 3) return std::numeric_limits<double>::infinity();
+  double d = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < h; ++i) {
+    const Eigen::Vector2d e = hull[(i + 1) % h] - hull[i];
+    const Eigen::Vector2d nrm = Eigen::Vector2d(e.y(), -e.x()).normalized();  // outward (CCW)
+    d = std::max(d, nrm.dot(p - hull[i]));
+  }
+  return d;
+}
+
+}  // namespace
+
 LandingLookahead::LandingLookahead(const CycleContext& ctx, const CycleState& main, const LegQpSettings& qp_settings,
                                    std::size_t max_footsteps, int max_runs, double tolerance, int steps,
-                                   bool lateral_only)
-    : ctx_(ctx), max_runs_(max_runs), tolerance_(tolerance), steps_(steps), lateral_only_(lateral_only) {
+                                   bool lateral_only, bool adopt_always, double zmp_trigger)
+    : ctx_(ctx),
+      max_runs_(max_runs),
+      tolerance_(tolerance),
+      steps_(steps),
+      lateral_only_(lateral_only),
+      adopt_always_(adopt_always),
+      zmp_trigger_(zmp_trigger) {
   shadow_.reset(new CycleState(ctx.sole[0], ctx.sole[1], main.swing.settings()));
   shadow_->plan = main.plan;
   shadow_->plan.reserve(max_footsteps);
@@ -39,6 +76,7 @@ void LandingLookahead::start_run(const CycleState& main, const std::vector<Reali
   CycleState& s = *shadow_;
   s.assign(main);
   n_targets_ = 0;
+  run_outside_ = -std::numeric_limits<double>::infinity();
   const int n = static_cast<int>(s.plan.size());
   const int j0 = s.swinging >= 0 ? s.swinging : s.landed;
   if (s.done || s.failed || j0 >= n) return;
@@ -81,7 +119,7 @@ LandingLookahead::Status LandingLookahead::work(const CycleState& main, const st
     run_ = 1;
     residual_ = 0.0;
     previous_residual_ = std::numeric_limits<double>::infinity();
-    converged_ = non_contracting_ = job_finished_ = false;
+    converged_ = non_contracting_ = job_finished_ = triggered_ = balanced_ = false;
     start_run(main, from_requests_ ? &footprints : nullptr);
   }
   if (!running_) return Status::Idle;
@@ -96,6 +134,7 @@ LandingLookahead::Status LandingLookahead::work(const CycleState& main, const st
     run_cycle(ctx_, s, *qp_, nullptr, trace_);
     ++used;
     --cycles_left_;
+    if (!trace_.stopped) run_outside_ = std::max(run_outside_, zmp_outside_support(ctx_, s, trace_.single));
     if (trace_.touched_down >= 0) {
       for (int k = 0; k < n_targets_; ++k) {
         Estimate& e = estimates_[k];
@@ -113,6 +152,17 @@ LandingLookahead::Status LandingLookahead::work(const CycleState& main, const st
       }
     }
     if (estimates_[n_targets_ - 1].valid || s.failed || s.done || trace_.stopped || cycles_left_ <= 0) {
+      zmp_outside_ = run_outside_;
+      // The trigger: the first run is late correction alone; a shadow that stayed balanced (and
+      // completed its steps) adopts nothing and ends the job (the walk stays the paper's).
+      if (!adopt_always_ && !triggered_) {
+        if (run_outside_ <= zmp_trigger_ && !s.failed) {
+          balanced_ = true;
+          for (int k = 0; k < n_targets_; ++k) estimates_[k].valid = false;
+        } else {
+          triggered_ = true;
+        }
+      }
       residual_ = 0.0;
       for (int k = 0; k < n_targets_; ++k) {
         const Estimate& e = estimates_[k];

@@ -18,6 +18,14 @@
 // max_runs runs, or when a residual does not shrink (non_contracting: the last estimate is kept
 // and the flag is reported in the cycle output).
 //
+// When to adopt. Landing modification B alone (the paper) already works on most crossed walks;
+// prediction is for the walks where it comes too late. A job's first run is the walk as late
+// correction alone would go from the current state; unless `adopt_always`, its estimates are
+// adopted only if the shadow's cart-table ZMP (the COG generator's, CogState::zmp_ref) leaves
+// the shadow's support polygon by more than `zmp_trigger` somewhere in the run (the ZMP swing of
+// Fig. 17 that a late landing move causes). Otherwise the job ends with nothing adopted
+// (LookaheadInfo::balanced) and the walk is the paper's. Once triggered, the job iterates.
+//
 // Real time. A job is requested whenever a landing is set or changed (a footstep added, a change
 // applied, the start of a swing); it runs at most `cycles_per_step` shadow cycles per control
 // cycle (the rest in the following cycles), each about one generator cycle of work. A request
@@ -48,6 +56,12 @@ struct LookaheadInfo {
   bool converged = false;    ///< ... with its last residual below the tolerance
   bool non_contracting = false;  ///< ... because a residual did not shrink (the last estimate is kept)
   long latency = 0;          ///< cycles from the request to the end of the run adopted in this cycle
+  /// [m] the largest distance of the shadow's cart-table ZMP outside its support polygon over the
+  /// last run completed (negative: it stayed that far inside)
+  double zmp_outside = 0.0;
+  /// ... a job ended because its first run kept that ZMP inside (the trigger): late correction
+  /// alone keeps the balance, nothing was adopted
+  bool balanced = false;
 };
 
 class LandingLookahead {
@@ -67,7 +81,7 @@ class LandingLookahead {
   /// COG generator and QP). `ctx` must outlive this object.
   LandingLookahead(const CycleContext& ctx, const CycleState& main, const LegQpSettings& qp_settings,
                    std::size_t max_footsteps, int max_runs, double tolerance, int steps = 2,
-                   bool lateral_only = true);
+                   bool lateral_only = true, bool adopt_always = false, double zmp_trigger = 0.0);
   ~LandingLookahead();
 
   /// A landing was set or changed at cycle `cycle`: a new job starts at the next work() (a job
@@ -94,6 +108,10 @@ class LandingLookahead {
   /// Set by next() when the job ended.
   bool converged() const { return converged_; }
   bool non_contracting() const { return non_contracting_; }
+  /// Set when a job's first run kept the shadow's ZMP inside (nothing adopted, job ended).
+  bool balanced() const { return balanced_; }
+  /// [m] the last completed run's largest cart-table ZMP distance outside the support polygon.
+  double zmp_outside() const { return zmp_outside_; }
   bool job_finished() const { return job_finished_; }
   void clear_job_finished() { job_finished_ = false; }
 
@@ -108,7 +126,13 @@ class LandingLookahead {
   double tolerance_;
   int steps_;
   bool lateral_only_;
+  bool adopt_always_;
+  double zmp_trigger_;
   bool from_requests_ = false;
+  bool triggered_ = false;     // a run of this job left the support polygon
+  bool balanced_ = false;
+  double run_outside_ = 0.0;   // of the run under way
+  double zmp_outside_ = 0.0;   // of the last completed run
 
   bool pending_ = false;
   bool running_ = false;

@@ -38,6 +38,12 @@ const std::vector<Step> kFar = {{Side::Left, 0.30, 0.03},
                                 {Side::Left, 0.90, -0.02},
                                 {Side::Right, 1.20, -0.10},
                                 {Side::Left, 1.20, 0.09}};
+// scenarios/deeply_cross_legged.yaml (0.9 s single support): late correction alone keeps it balanced
+const std::vector<Step> kDeep = {{Side::Left, 0.30, 0.03},
+                                 {Side::Right, 0.60, 0.03},
+                                 {Side::Left, 0.90, 0.045},
+                                 {Side::Right, 1.20, -0.10},
+                                 {Side::Left, 1.20, 0.09}};
 const std::vector<Step> kStraight = {{Side::Right, 0.2, -0.095}, {Side::Left, 0.4, 0.095},
                                      {Side::Right, 0.6, -0.095}, {Side::Left, 0.8, 0.095},
                                      {Side::Right, 0.8, -0.095}};
@@ -104,8 +110,10 @@ TEST(LandingLookahead, FarCrossedLandingsAreAdoptedEarlyWithoutAllocating) {
   for (const LandingChange& ch : g.landing_changes().entries())
     if (ch.cause == LandingCause::Reach && ch.t_last > ch.touch_down - 0.15)
       late_reach = std::max(late_reach, std::hypot(ch.to.x - ch.from.x, ch.to.y - ch.from.y));
-  // The crossed landings were moved inward a swing ahead; what B still does at the end is small.
-  EXPECT_LT(late_reach, 0.01);
+  // The crossed landings were moved inward ahead (at the swing start of step 1, when the
+  // shadow's late correction of step 2 took its ZMP out of the support polygon); what B still
+  // does at the end is 2.3 cm (without prediction 15 cm: OffIsThePapersLateCorrection).
+  EXPECT_LT(late_reach, 0.03);
   const auto& fp = g.footprints();
   EXPECT_TRUE(fp[1].by_prediction && fp[1].by_reach);
   EXPECT_LT(fp[1].realized.y, 0.03);   // the right sole no longer crosses the left sole's centre line
@@ -114,6 +122,49 @@ TEST(LandingLookahead, FarCrossedLandingsAreAdoptedEarlyWithoutAllocating) {
     if (f.by_prediction) EXPECT_TRUE(f.by_reach);
     EXPECT_TRUE(f.landed);
   }
+}
+
+TEST(LandingLookahead, LateCorrectionThatKeepsTheBalanceIsLeftAlone) {
+  // Issue 13 item 3b: on the deeply crossed walk B alone moves the crossed landings by 2.8 and
+  // 6.5 cm in the final approach, and the walk stays balanced. The shadow's first run is that
+  // walk; its cart-table ZMP stays inside the support polygon, so every job ends balanced and
+  // the realized landings are those without prediction (within 1 cm asked; here identical).
+  PatternGenerator on = walk(kDeep, with_prediction(true), 0.9);
+  PatternGenerator off = walk(kDeep, with_prediction(false), 0.9);
+  int balanced = 0, adopted = 0;
+  double worst_outside = -1.0;
+  while (!on.finished()) {
+    const CycleOutput& o = on.step();
+    if (o.lookahead.finished && o.lookahead.balanced) ++balanced;
+    if (o.lookahead.adopted) ++adopted;
+    if (o.lookahead.runs_completed > 0) worst_outside = std::max(worst_outside, o.lookahead.zmp_outside);
+  }
+  while (!off.finished()) off.step();
+  ASSERT_TRUE(on.failure().empty()) << on.failure();
+  ASSERT_TRUE(off.failure().empty()) << off.failure();
+  EXPECT_GE(balanced, 5);
+  EXPECT_EQ(adopted, 0);
+  EXPECT_LT(worst_outside, 0.0);
+  const auto& a = on.footprints();
+  const auto& b = off.footprints();
+  ASSERT_EQ(a.size(), b.size());
+  double late_move = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LT(std::hypot(a[i].realized.x - b[i].realized.x, a[i].realized.y - b[i].realized.y), 0.01) << i;
+    EXPECT_FALSE(a[i].by_prediction);
+    late_move = std::max(late_move, std::hypot(a[i].realized.x - a[i].given.x, a[i].realized.y - a[i].given.y));
+  }
+  EXPECT_GT(late_move, 0.03);  // B did move the crossed landings (the walk is not a reachable one)
+  // Forced adoption (the behaviour before the trigger) pulls the crossings back by centimetres.
+  GeneratorSettings always = with_prediction(true);
+  always.lookahead_adopt_always = true;
+  PatternGenerator forced = walk(kDeep, always, 0.9);
+  while (!forced.finished()) forced.step();
+  double moved = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    moved = std::max(moved, std::hypot(forced.footprints()[i].realized.x - b[i].realized.x,
+                                       forced.footprints()[i].realized.y - b[i].realized.y));
+  EXPECT_GT(moved, 0.01);
 }
 
 TEST(LandingLookahead, OffIsThePapersLateCorrection) {
@@ -143,6 +194,12 @@ TEST(LandingLookahead, SettingsAreValidated) {
   EXPECT_THROW(s.validate(), InvalidArgument);
   s = GeneratorSettings{};
   s.lookahead_tolerance = 0.0;
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s = GeneratorSettings{};
+  s.lookahead_zmp_trigger = 0.2;
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s = GeneratorSettings{};
+  s.swing_velocity_step = -0.1;
   EXPECT_THROW(s.validate(), InvalidArgument);
 }
 

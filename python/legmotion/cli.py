@@ -88,9 +88,16 @@ def build_parser() -> argparse.ArgumentParser:
                      help="with --closed-loop: a rigid box HEIGHT [m] tall under footstep STEP's "
                           "landing (e.g. 2:0.005)")
     sim.add_argument("--figures", action="store_true", help="with --closed-loop: draw the figures")
-    sim.add_argument("--controller", choices=("pass_through", "stabilizer"), default="pass_through",
+    sim.add_argument("--controller", choices=("pass_through", "stabilizer", "stepper"), default="pass_through",
                      help="with --closed-loop: the controller between generator and servos "
-                          "(default pass_through: open loop; stabilizer: docs/stabilizer.md)")
+                          "(default pass_through: open loop; stabilizer: docs/stabilizer.md; "
+                          "stepper: the stabilizer and push recovery by stepping, docs/push_recovery.md)")
+    sim.add_argument("--forbid-crossing", action="store_true",
+                     help="with --controller stepper: landings stay at least min_lateral (0.15 m) "
+                          "to their own side of the standing sole (no crossing, no narrow step)")
+    sim.add_argument("--stepper-set", metavar="NAME=VALUE", action="append", default=[],
+                     help="with --controller stepper: override one StepperSettings field "
+                          "(repeatable, e.g. adapt_timing=false)")
     sim.add_argument("--push", metavar="TIME,FX,FY[,DURATION]", action="append", default=[],
                      help="with --closed-loop: a horizontal force [N, world axes] on the waist "
                           "link's origin from TIME [s] for DURATION [s] (default 0.1); repeatable "
@@ -212,21 +219,29 @@ def _closed_loop(args) -> int:
         if args.bump:
             step, _, height = args.bump.partition(":")
             sim.bumps = [bump_under_step(scenario, int(step), float(height or 0.005))]
-        stab = {}
-        for item in args.stabilizer_set:
-            name, eq, value = item.partition("=")
-            if not eq:
-                raise ValueError(f"--stabilizer-set: expected NAME=VALUE, got {item!r}")
-            low = value.strip().lower()
-            stab[name.strip()] = (low in ("1", "true", "yes", "on")) if low in (
-                "0", "1", "true", "false", "yes", "no", "on", "off") else float(value)
+        def name_values(items, option):
+            out = {}
+            for item in items:
+                name, eq, value = item.partition("=")
+                if not eq:
+                    raise ValueError(f"{option}: expected NAME=VALUE, got {item!r}")
+                low = value.strip().lower()
+                out[name.strip()] = (low in ("1", "true", "yes", "on")) if low in (
+                    "0", "1", "true", "false", "yes", "no", "on", "off") else float(value)
+            return out
+        stab = name_values(args.stabilizer_set, "--stabilizer-set")
+        stepper = name_values(args.stepper_set, "--stepper-set")
+        if args.forbid_crossing:
+            stepper["forbid_crossing"] = True
         from legmotion.scenario import parse_push
         pushes = [parse_push(p, scenario.end_time, k) for k, p in enumerate(args.push)]
         settings = ClosedLoopSettings(simulation=sim, duration=args.duration,
                                       noise={"enabled": False} if args.no_noise else {},
-                                      stabilizer=stab, pushes=pushes)
-        if stab and args.controller != "stabilizer":
-            raise ValueError("--stabilizer-set: only with --controller stabilizer")
+                                      stabilizer=stab, stepper=stepper, pushes=pushes)
+        if stab and args.controller not in ("stabilizer", "stepper"):
+            raise ValueError("--stabilizer-set: only with --controller stabilizer or stepper")
+        if stepper and args.controller != "stepper":
+            raise ValueError("--forbid-crossing, --stepper-set: only with --controller stepper")
         sim.validate()
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")

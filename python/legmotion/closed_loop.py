@@ -69,6 +69,9 @@ class ClosedLoopSettings:
     #: Overrides of the ``StabilizerSettings`` fields (docs/stabilizer.md) for
     #: ``controller="stabilizer"``, e.g. ``{"foot_damping": False}``.
     stabilizer: Dict[str, Any] = field(default_factory=dict)
+    #: Overrides of the ``StepperSettings`` fields (docs/push_recovery.md) for
+    #: ``controller="stepper"``, e.g. ``{"forbid_crossing": True}`` (legmotion.push_recovery).
+    stepper: Dict[str, Any] = field(default_factory=dict)
     #: Pushes (``legmotion.scenario.PushSpec``) applied beside the scenario's own ``pushes:``.
     pushes: List[Any] = field(default_factory=list)
 
@@ -244,8 +247,11 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         controller = core.PassThroughController()
     elif controller == "stabilizer":
         controller = core.Stabilizer(gen, stabilizer_settings(core, settings.stabilizer))
+    elif controller == "stepper":  # the stabilizer and the stepper (docs/push_recovery.md)
+        from legmotion.push_recovery import stepping_controller
+        controller = stepping_controller(core, gen, settings.stabilizer, settings.stepper)
     elif isinstance(controller, str):
-        raise ValueError(f"controller: unknown {controller!r} (pass_through, stabilizer)")
+        raise ValueError(f"controller: unknown {controller!r} (pass_through, stabilizer, stepper)")
     elif callable(controller) and not isinstance(controller, core.Controller):
         controller = controller(gen)
     loop = core.ControlLoop(gen, cls, controller)
@@ -492,9 +498,15 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     tilt_err = _tilt_between_deg(est[:n, 0:4], np.column_stack(
         [ext[f"gt_waist_{s}"] for s in ("qx", "qy", "qz", "qw")]))
     ft_zmp_err = _ft_zmp_error(cols, n, sim.ft_in_sole["left"])
+    stepper_report = None
+    if isinstance(controller, core.SteppingController):
+        from legmotion.push_recovery import stepping_report
+        stepper_report = stepping_report(controller, footprints)
     closed = {
         "controller": controller.name(),
-        "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else None,
+        "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else
+        (_settings_dict(controller.stabilizer.settings) if isinstance(controller, core.SteppingController) else None),
+        "stepper": stepper_report,
         "noise": ({"enabled": False} if settings.noise.get("enabled", True) is False else
                   {**NOISE_DEFAULTS, **settings.noise}),
         "sensor_delay_cycles": 1,

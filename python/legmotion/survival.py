@@ -184,9 +184,14 @@ def survivable_impulse(run: Callable[[float], Dict[str, Any]], step: float = 2.0
 
 
 def push_trial(scenario, direction: str, push_time: float, impulse: float, duration: float = 0.1,
-               controller: Any = "stabilizer", settings=None) -> Dict[str, Any]:
+               controller: Any = "stabilizer", settings=None, stepper: Optional[Dict[str, Any]] = None,
+               keep_result: bool = False) -> Dict[str, Any]:
     """One closed-loop run of ``scenario`` with one push (``impulse`` N s over ``duration`` s in
-    ``direction``, at ``push_time``); its survival dict (plus ``impulse`` and ``direction``)."""
+    ``direction``, at ``push_time``); its survival dict (plus ``impulse`` and ``direction``).
+    ``controller``: as run_closed_loop takes it ("pass_through", "stabilizer", "stepper", a
+    controller or a callable gen -> controller); ``stepper``: StepperSettings overrides for
+    "stepper" (``{"forbid_crossing": True}``, ``{"adapt_timing": False}``). ``keep_result``: the
+    ClosedLoopResult under ``result``."""
     import dataclasses
 
     from legmotion.closed_loop import ClosedLoopSettings, run_closed_loop
@@ -197,12 +202,26 @@ def push_trial(scenario, direction: str, push_time: float, impulse: float, durat
     f = impulse / duration
     st = dataclasses.replace(settings) if settings is not None else ClosedLoopSettings()
     st.pushes = list(st.pushes) + [PushSpec(push_time, float(f * d[0]), float(f * d[1]), duration, 0)]
+    if stepper:
+        st.stepper = {**st.stepper, **stepper}
     sc = dataclasses.replace(scenario, pushes=())
     res = run_closed_loop(sc, None, controller=controller, settings=st)
     out = survival(res, push_time)
     out.update({"impulse": impulse, "direction": direction, "swinging": sw,
                 "angular_impulse_about_com": res.report["closed_loop"]["pushes"][0]["angular_impulse_about_com"]})
+    out["checks_ok"] = _checks_ok(res)
+    out["stepper"] = res.report["closed_loop"].get("stepper")
+    if keep_result:
+        out["result"] = res
     return out
+
+
+def _checks_ok(res) -> Optional[bool]:
+    """Every in-process check of the closed-loop run true (report "checks"), None when absent."""
+    ch = res.report.get("checks")
+    if not isinstance(ch, dict):
+        return None
+    return all(bool(v.get("passed", False)) if isinstance(v, dict) else bool(v) for v in ch.values())
 
 
 def _swinging(scenario, t: float) -> Optional[str]:

@@ -23,6 +23,7 @@ void expose_stepper(nb::module_& m) {
       .def_rw("max_outward", &StepperSettings::max_outward)
       .def_rw("adapt_timing", &StepperSettings::adapt_timing)
       .def_rw("dead_band", &StepperSettings::dead_band)
+      .def_rw("cop_margin", &StepperSettings::cop_margin)
       .def_rw("max_landing_speed", &StepperSettings::max_landing_speed)
       .def_rw("shift_later_steps", &StepperSettings::shift_later_steps)
       .def(keyword_fields())
@@ -40,6 +41,8 @@ void expose_stepper(nb::module_& m) {
       .def_ro("retimed", &StepperDecision::retimed)
       .def_ro("moved_out_of_region", &StepperDecision::moved_out_of_region)
       .def_ro("landing_status", &StepperDecision::landing_status)
+      .def_ro("sent", &StepperDecision::sent)
+      .def_ro("frozen", &StepperDecision::frozen)
       .def(readable_repr());
 
   nb::class_<Stepper>(m, "Stepper", "Capture-point stepping with timing adaptation, crossing allowed or not.")

@@ -23,6 +23,7 @@ void expose_controller(nb::module_& m);
 void expose_control_loop(nb::module_& m);
 void expose_stabilizer(nb::module_& m);
 void expose_stepper(nb::module_& m);
+void expose_stepping_controller(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
@@ -46,4 +47,5 @@ NB_MODULE(_core, m) {
   expose_control_loop(m);
   expose_stabilizer(m);
   expose_stepper(m);
+  expose_stepping_controller(m);
 }

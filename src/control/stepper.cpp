@@ -46,6 +46,7 @@ void StepperSettings::validate() const {
   positive(max_outward, "max_outward");
   if (max_outward <= min_lateral) throw InvalidArgument("max_outward", "must exceed min_lateral");
   nonneg(dead_band, "dead_band");
+  nonneg(cop_margin, "cop_margin");
   positive(max_landing_speed, "max_landing_speed");
 }
 
@@ -73,9 +74,32 @@ bool Stepper::clamp_to_bounds(Side swing_side, const Pose2& stance, Eigen::Vecto
   return true;
 }
 
+Eigen::Vector2d Stepper::beyond_cop_room(Side swing_side, const Pose2& stance, const Eigen::Vector2d& zmp_ref,
+                                         const Eigen::Vector2d& e) const {
+  const StanceFrame F(stance, swing_side);
+  const Eigen::Vector2d z = F.local(zmp_ref);
+  const Eigen::Vector2d el = F.local(F.o + e);  // e in the stance frame (a direction)
+  const ConvexPolygon& P = sole_[index(other(swing_side))];
+  const double ls = swing_side == Side::Right ? -1.0 : 1.0;  // l = ls * y of the stance sole
+  double x_lo = 1e9, x_hi = -1e9, l_lo = 1e9, l_hi = -1e9;
+  for (int k = 0; k < P.size(); ++k) {
+    x_lo = std::min(x_lo, P.vertex(k).x());
+    x_hi = std::max(x_hi, P.vertex(k).x());
+    l_lo = std::min(l_lo, ls * P.vertex(k).y());
+    l_hi = std::max(l_hi, ls * P.vertex(k).y());
+  }
+  const double m = settings_.cop_margin;
+  auto excess = [m](double v, double lo, double hi) {
+    const double room = std::max(0.0, v > 0.0 ? hi - m : -(lo + m));
+    return v > 0.0 ? std::max(0.0, v - room) : std::min(0.0, v + room);
+  };
+  const Eigen::Vector2d ex(excess(el.x(), x_lo - z.x(), x_hi - z.x()), excess(el.y(), l_lo - z.y(), l_hi - z.y()));
+  return ex.x() * F.fx + ex.y() * F.fl;
+}
+
 const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   StepperDecision& d = decision_;
-  d.retimed = d.clamped = d.moved_out_of_region = false;
+  d.retimed = d.clamped = d.moved_out_of_region = d.sent = d.frozen = false;
   const FootstepPlan& plan = gen_.plan();
   // u_nom of footsteps added since the last cycle: as requested, before the stepper moves them.
   for (; known_ < plan.size() && known_ < nominal_.size(); ++known_) nominal_[known_] = gen_.footprints()[known_].given;
@@ -100,10 +124,21 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   d.step = ph.step;
   d.nominal = nominal_[i];
   double T = plan.landing_time(i) - t;
+  // Inside the freeze window the generator follows no change (it would report Frozen): the last
+  // landing sent stands, and nothing is sent (the next swing starts from the error then).
+  if (T <= gen_.settings().freeze_window_ratio * st.single_support + 0.5 * dt_) {
+    d.frozen = true;
+    d.remaining = T;
+    d.predicted_error = beyond_cop_room(swing, stance, out.zmp_ref, dcm_error) * std::exp(omega_ * T);
+    return d;
+  }
 
-  // (1)-(2)
+  // (1)-(2) with the CoP held at the edge of the stance sole (the stabilizer's DCM feedback has
+  // this much room): only the part of e beyond that room diverges, e(T) - room = (e - room)
+  // exp(omega T) per axis of the stance frame; inside the room the stabilizer captures alone.
+  const Eigen::Vector2d e_room = beyond_cop_room(swing, stance, out.zmp_ref, dcm_error);
   double growth = std::exp(omega_ * T);
-  d.predicted_error = dcm_error * growth;
+  d.predicted_error = e_room * growth;
   Eigen::Vector2d u(d.nominal.x, d.nominal.y);
   if (d.predicted_error.norm() > settings_.dead_band) u += d.predicted_error;
   Eigen::Vector2d clamped = u;
@@ -112,11 +147,11 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
     if (settings_.adapt_timing && d.predicted_error.norm() > settings_.dead_band) {
       const Eigen::Vector2d base(d.nominal.x, d.nominal.y);
       double lo = 1.0, hi = growth;  // scale exp(omega T'), T' in [0, T]
-      Eigen::Vector2d probe = base + dcm_error * lo;
+      Eigen::Vector2d probe = base + e_room * lo;
       if (!clamp_to_bounds(swing, stance, probe)) {
         for (int it = 0; it < 40; ++it) {
           const double mid = 0.5 * (lo + hi);
-          probe = base + dcm_error * mid;
+          probe = base + e_room * mid;
           if (clamp_to_bounds(swing, stance, probe)) hi = mid; else lo = mid;
         }
       }
@@ -125,7 +160,8 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
         // The generator refuses below its freeze window + min_remaining_swing: try shorter first,
         // then longer, by periods, until it accepts (or the current time to go is reached).
         for (double Tc = std::max(T_want, dt_); Tc < T - 0.5 * dt_; Tc += dt_) {
-          const ChangeStatus r = gen_.change_remaining_swing(Tc);
+          // change_timing on step i (change_remaining_swing refuses before the swing's first cycle)
+          const ChangeStatus r = gen_.change_timing(i, t - plan.step_start(i) + Tc, plan[i].double_support);
           if (r == ChangeStatus::Applied) {
             d.retimed = true;
             T = plan.landing_time(i) - t;
@@ -134,7 +170,7 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
           if (r == ChangeStatus::Frozen || r == ChangeStatus::AlreadyLanded) break;
         }
         growth = std::exp(omega_ * T);
-        d.predicted_error = dcm_error * growth;
+        d.predicted_error = e_room * growth;
         u = Eigen::Vector2d(d.nominal.x, d.nominal.y) + d.predicted_error;
       }
     }
@@ -148,7 +184,9 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   const ConvexPolygon region =
       forbidden_region(stance, d.nominal.yaw, sole_[index(other(swing))], sole_[index(swing)], foot_margin_);
   Eigen::Vector2d q = F.local(u);
-  if (q.y() < 0.0 || region.contains(u)) {
+  // With crossing forbidden the bounds keep l >= min_lateral; an overlap left there is landing
+  // modification A's (it moves the landing outward).
+  if (settings_.allow_crossing && (q.y() < 0.0 || region.contains(u))) {
     double front = -1e9, back = 1e9;
     for (int k = 0; k < region.size(); ++k) {
       const double x = F.local(region.vertex(k)).x();
@@ -186,6 +224,7 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   d.crossing = F.local(next).y() < 0.0;
   if (move.squaredNorm() > 0.0) {
     const ChangeStatus r = gen_.change_footstep(i, landing);
+    d.sent = true;
     d.landing_status = static_cast<int>(r);
     if (r == ChangeStatus::Applied) {
       commanded_ = landing;

@@ -7,7 +7,10 @@
 // Per cycle in the single support of step i (swing side s, stance sole pose P, time to touch-down
 // T), with omega = sqrt(g / z_c) and e = xi - xi_ref the DCM error (measured minus the generator's):
 //   LIPM with the CoP on its reference:  e(t + T) = e(t) exp(omega T)                        (1)
-//   landing:   u = u_nom + e exp(omega T)   (u_nom: the landing planned before the push)       (2)
+//   ... with the CoP held at the stance sole's edge, r away from the reference (the room of the
+//   stabilizer's DCM feedback, per axis of the stance frame, toward e):
+//     e(t + T) - r = (e(t) - r) exp(omega T),  e_r = sign(e) max(0, |e| - r)                  (1')
+//   landing:   u = u_nom + e_r exp(omega T)   (u_nom: the landing planned before the push)     (2)
 //   later steps j > i:  u_j = u_j,nom + (u - u_nom)                                          (3)
 // (2) puts the next CoP under the deviated DCM at touch-down, so the deviation stops growing;
 // (3) keeps the gait's shape around the new landing. Bounds, in the stance sole's frame
@@ -25,7 +28,7 @@
 // across, and the swing planner goes around the stance leg.
 // Smoothness: the commanded landing moves at most max_landing_speed dt per cycle. Inside the
 // freeze window the generator follows no change: the last landing before it stands.
-// A dead band: |e exp(omega T)| below `dead_band` leaves the footsteps as planned (the
+// A dead band: |e_r exp(omega T)| below `dead_band` leaves the footsteps as planned (the
 // stabilizer's CoP control handles it). Allocation-free.
 #pragma once
 
@@ -51,7 +54,10 @@ struct StepperSettings {
   double max_backward = 0.35;  ///< [m]
   double max_outward = 0.45;   ///< [m]
   bool adapt_timing = true;
-  double dead_band = 0.01;          ///< [m] on |e exp(omega T)|
+  double dead_band = 0.01;          ///< [m] on |(e - room) exp(omega T)|
+  /// [m] the CoP room r of (1'): from the ZMP reference to the stance sole's edge, less this
+  /// margin, per axis of the stance frame (never negative)
+  double cop_margin = 0.02;
   double max_landing_speed = 1.5;   ///< [m/s] of the commanded landing
   bool shift_later_steps = true;    ///< (3)
   void validate() const;
@@ -70,6 +76,8 @@ struct StepperDecision {
   bool retimed = false;       ///< the remaining swing was shortened this cycle
   bool moved_out_of_region = false;  ///< (5) moved fore/aft out of the forbidden region
   int landing_status = 0;     ///< ChangeStatus of the landing change (0 Applied, 1 Frozen, ...)
+  bool sent = false;          ///< a landing change was sent this cycle
+  bool frozen = false;        ///< the swinging step is in its freeze window: nothing sent
 };
 
 class Stepper {
@@ -85,6 +93,10 @@ class Stepper {
   /// Bounds of (2) for a landing of the swing side beside `stance` (world), (x, l) in the stance
   /// frame; clamps p (world) into them and returns whether it moved.
   bool clamp_to_bounds(Side swing_side, const Pose2& stance, Eigen::Vector2d& p) const;
+  /// The part of the DCM error `e` (world) beyond the CoP room of the stance sole around
+  /// `zmp_ref`, per axis of the stance frame (zero inside the room).
+  Eigen::Vector2d beyond_cop_room(Side swing_side, const Pose2& stance, const Eigen::Vector2d& zmp_ref,
+                                  const Eigen::Vector2d& e) const;
 
  private:
   PatternGenerator& gen_;

@@ -42,8 +42,12 @@ struct Outcome {
 
 // A push 0.15 s into step 0's swing (right foot): the DCM error then grows as the LIPM makes it,
 // e(t) = e0 exp(omega (t - 0.15)), until step 0 touches down (the step captures it).
-Outcome run(const StepperSettings& s, const Eigen::Vector2d& error, long* allocations = nullptr) {
+// The kinematic generator has no stabilizer: the CoP stays on its reference, so the stepper's CoP
+// room is 0 here (cop_margin beyond the sole), and (2) takes the whole error.
+Outcome run(const StepperSettings& settings, const Eigen::Vector2d& error, long* allocations = nullptr) {
   PatternGenerator g = walk(4);
+  StepperSettings s = settings;
+  s.cop_margin = 1.0;
   Stepper stepper(g, s);
   Outcome o;
   const double t0 = g.plan().step_start(0);

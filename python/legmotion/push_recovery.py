@@ -62,4 +62,7 @@ def stepping_report(controller, footprints) -> Dict[str, Any]:
                                                  "clamped_cycles", "crossing_cycles", "crossing_steps",
                                                  "last_crossing_step", "max_stepper_us", "max_predicted_error")},
             "mean_stepper_us": s.total_stepper_us / s.cycles if s.cycles else None,
-            "realized_crossing_steps": crossing}
+            "realized_crossing_steps": crossing,
+            "landings": [{"step": fp.get("step"), "side": fp.get("side"), "given": fp.get("given"),
+                          "realized": fp.get("realized"), "modified_by": fp.get("modified_by")}
+                         for fp in footprints]}

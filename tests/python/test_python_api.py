@@ -110,7 +110,7 @@ def test_every_class_has_a_readable_repr():
                  "StiffnessSchedule", "WalkChecks", "WholeBodyModel", "BaseEstimator",
                  "ContactEstimator", "ControlLoop", "Controller", "PassThroughController",
                  "SensorModel", "ConvexPolygon", "SpherePairDamper", "JointVelocityBounds",
-                 "Stabilizer", "Stepper"}
+                 "Stabilizer", "Stepper", "SteppingController"}
     plain = []
     for name in dir(lm._core):
         cls = getattr(lm._core, name)

@@ -15,7 +15,8 @@ def test_stepper_moves_the_swinging_landing_with_the_dcm_error():
         f.pose = lm.Pose2(0.2 * (i + 1), -0.095 if i % 2 == 0 else 0.095, 0.0)
         f.single_support, f.double_support = 0.8, 0.1
         gen.add_footstep(f)
-    stepper = lm.Stepper(gen, lm.StepperSettings(allow_crossing=False))
+    # the kinematic generator has no stabilizer: no CoP room (cop_margin beyond the sole)
+    stepper = lm.Stepper(gen, lm.StepperSettings(allow_crossing=False, cop_margin=1.0))
     t0 = gen.plan().step_start(0)
     active = []
     while not gen.finished():

@@ -34,6 +34,25 @@ SMALL = {
 }
 COMPARED = None  # every column but wall time
 
+# A push sweep (closed loop): push_walk.yaml cut to four footsteps, its push at 1.3 s (the right
+# foot swings); a small and a large inward push, with the stabilizer and without (open loop).
+PUSH_BASE = {
+    "name": "push short", "robot": "hrp2like", "control_period": 0.005,
+    "timing": {"single_support": 0.8, "double_support": 0.1, "step_height": 0.07},
+    "initial_double_support": 1.0, "final_double_support": 1.0,
+    "start": {"left": {"x": 0.0, "y": 0.095, "yaw_deg": 0}, "right": {"x": 0.0, "y": -0.095, "yaw_deg": 0}},
+    "footsteps": [{"side": "right", "x": 0.2, "y": -0.095}, {"side": "left", "x": 0.4, "y": 0.095},
+                  {"side": "right", "x": 0.6, "y": -0.095}, {"side": "left", "x": 0.8, "y": 0.095}],
+    "pushes": [{"time": 1.3, "fx": 0.0, "fy": 20.0, "duration": 0.1}],
+}
+PUSHES = {
+    "name": "pushes",
+    "base": PUSH_BASE,
+    "grid": {"controller": ["stabilizer", "pass_through"], "push_direction": ["inward"],
+             "push_impulse": [3.0, 25.0]},
+    "run": {"batch": 1},
+}
+
 
 def _spec(data=SMALL, **changes):
     d = json.loads(json.dumps(data))
@@ -64,6 +83,25 @@ def reference(tmp_path_factory):
     return out, result
 
 
+def _have_simulation():
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(legmotion, "Stabilizer")
+
+
+needs_simulation = pytest.mark.skipif(not _have_simulation(), reason="needs mujoco (the [sim] extra)")
+
+
+@pytest.fixture(scope="module")
+def push_reference(tmp_path_factory):
+    """The push sweep on the local engine with two workers."""
+    out = tmp_path_factory.mktemp("sweep") / "pushes"
+    result = run_sweep(_spec(PUSHES), str(out), workers=2)
+    return out, result
+
+
 def _write(path: Path, data) -> Path:
     import yaml
     path.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -81,7 +119,16 @@ def _write(path: Path, data) -> Path:
     ({"grid": {"single_support": [0.7, -0.1]}}, "grid.single_support[1]"),
     ({"grid": {"landing_x": []}}, "grid.landing_x"),
     ({"grid": {"landing_x": [0.1, "a"]}}, "grid.landing_x[1]"),
-    ({"grid": {"push_force": [10.0]}}, "grid.push_force"),
+    ({"grid": {"push_force": [10.0]}}, "grid.push_time"),  # the base has no push to size
+    ({"grid": {"push_force": [10.0], "push_impulse": [1.0], "push_time": [0.5],
+               "push_direction": ["inward"]}}, "grid.push_force"),
+    ({"grid": {"push_direction": ["up"], "push_impulse": [1.0], "push_time": [0.5]}}, "grid.push_direction[0]"),
+    ({"grid": {"push_direction_deg": [0.0], "push_impulse": [1.0], "push_time": [99.0]}}, "grid.push_time"),
+    ({"grid": {"push_direction_deg": [0.0], "push_impulse": [-1.0], "push_time": [0.5]}}, "grid.push_impulse[0]"),
+    ({"grid": {"controller": ["pass_through", "no_such_controller"]}}, "grid.controller[1]"),
+    ({"closed_loop": {"controller": "no_such_controller"}}, "closed_loop.controller"),
+    ({"closed_loop": {"noise": "yes"}}, "closed_loop.noise"),
+    ({"closed_loop": {"seed": 3}}, "closed_loop.seed"),
     ({"grid": {"robot": ["no_such_robot"]}}, "grid.robot[0]"),
     ({"random": {"samples": 3, "ranges": {"landing_x": {"low": 0.0, "high": 0.1}}}}, "grid"),
     ({"grid": None, "random": {"samples": 0, "ranges": {"landing_x": [0.1]}}}, "random.samples"),
@@ -225,6 +272,64 @@ def test_the_table_holds_every_point_with_its_results(reference):
     assert (out / "map.npz").exists()
     assert sorted(os.listdir(out / "figures")) == ["map.png"]
     assert not (out / "parts").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# Push points equal legmotion simulate --closed-loop
+
+
+@needs_simulation
+def test_each_push_point_equals_simulate_closed_loop(tmp_path, push_reference):
+    """A push point's row is `legmotion simulate POINT --closed-loop --controller C` on the
+    point's scenario (its verdict, failing check, numbers) plus the survival test on that run
+    (computed here from the run folder), and its push is push_trial's."""
+    import yaml
+    from types import SimpleNamespace
+
+    from legmotion.run_folder import read_run
+    from legmotion.sweep.closed_point import SURVIVAL_CRITERIA, closed_loop_verdict
+    from legmotion.survival import survival
+    _, result = push_reference
+    t = result.table.to_pydict()
+    assert t["point"] == [0, 1, 2, 3]
+    assert t["controller"] == ["stabilizer", "stabilizer", "pass_through", "pass_through"]
+    assert t["controller_name"] == t["controller"]
+    assert t["survived"][0] and not t["survived"][1]  # 3 N s survived, 25 N s not (stabilizer)
+    assert result["survivable_impulse"][0]["survivable_impulse"] == 3.0
+    spec = _spec(PUSHES)
+    runner = PointRunner(spec)
+    exe = os.path.join(os.path.dirname(sys.executable), "legmotion")
+    for i in (0, 3):
+        mapping = runner.scenario_mapping(i)
+        assert mapping["pushes"] == [{"time": 1.3, "fx": 0.0, "fy": t["push_impulse"][i] / 0.1, "duration": 0.1}]
+        path = tmp_path / f"point{i}.yaml"
+        path.write_text(yaml.safe_dump(mapping))
+        folder = tmp_path / f"sim{i}"
+        r = subprocess.run([exe, "simulate", str(path), "--closed-loop", "--controller", t["controller"][i],
+                            "--out", str(folder), "--quiet"], capture_output=True, text=True, timeout=300)
+        run = read_run(str(folder))
+        rep = run.report
+        assert r.returncode == (0 if rep["success"] else 1), r.stderr
+        v = closed_loop_verdict(rep)
+        for k in ("outcome", "success", "failed_check", "failure"):
+            assert t[k][i] == v[k], (i, k)
+        assert t["steps_completed"][i] == rep["steps_completed"]
+        assert t["cycles"][i] == rep["metrics"]["cycles"]
+        assert t["min_distance"][i] == rep["metrics"]["min_distance"]
+        assert t["zmp_margin"][i] == -rep["checks"]["zmp_outside_support_max"]["value"]
+        assert t["stayed_up"][i] == rep["simulation"]["stayed_up"]
+        push = rep["closed_loop"]["pushes"][0]
+        assert (t["applied_fx"][i], t["applied_fy"][i], t["applied_time"][i]) == (push["fx"], push["fy"], push["time"])
+        s = survival(SimpleNamespace(columns=run.columns, report=rep), 1.3)
+        assert t["survived"][i] == s["survived"], i
+        assert t["survival_failed"][i] == next((k for k in SURVIVAL_CRITERIA if not s[k]["ok"]), "")
+        assert t["steps_after_push"][i] == s["steps_after_push"]["taken"]
+        assert t["min_dcm_margin"][i] == s["ends_standing"]["min_dcm_margin"]
+        assert t["max_tilt_deg"][i] == s["stays_up"]["max_tilt_deg"]
+    assert (t["outcome"][0], t["failed_check"][3]) == ("success", "fell")
+    # the push of a named direction is push_trial's (inward while the right foot swings: +y)
+    from legmotion.survival import push_direction
+    assert t["applied_fy"][1] == 25.0 / 0.1 * push_direction("inward", "right")[1]
 
 
 # ---------------------------------------------------------------------------------------------

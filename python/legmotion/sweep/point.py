@@ -144,6 +144,9 @@ class PointRunner:
         that cannot load is left to the points, whose rows say so."""
         try:
             self.robot(self._robot_of({}))
+            if self.spec.is_closed_loop:
+                import legmotion.closed_loop  # noqa: F401 - MuJoCo and the simulation, once
+                import legmotion.survival  # noqa: F401
         except Exception:  # noqa: BLE001
             pass
 
@@ -171,6 +174,8 @@ class PointRunner:
 
     def run(self, i: int) -> Dict[str, Any]:
         """The result row of point i (without ``point`` and the parameter columns)."""
+        if self.spec.is_closed_loop:
+            return self._run_closed_loop(i)
         wall = time.perf_counter()
         from legmotion.run import prepare_run
         from legmotion.scenario import ScenarioError, parse_scenario
@@ -192,6 +197,46 @@ class PointRunner:
             row = failed_row("error", f"{type(e).__name__}: {' '.join(str(e).split())}")
         row["wall_time_s"] = time.perf_counter() - wall
         return row
+
+    def _run_closed_loop(self, i: int) -> Dict[str, Any]:
+        """A closed-loop point (legmotion.sweep.closed_point): simulate --closed-loop and the
+        survival test; the row has the closed-loop columns too."""
+        from legmotion.scenario import ScenarioError, parse_scenario
+        from legmotion.sweep import closed_point
+        wall = time.perf_counter()
+        row = _nan_row()
+        row.update(closed_point.empty_columns())
+        try:
+            params = self.spec.point(i)
+            scenario = parse_scenario(self.scenario_mapping(i), base_dir=self.spec.base_dir)
+            controller = params.get("controller", self.spec.closed_loop.controller)
+            self._given(row, scenario, params)
+        except ScenarioError as e:
+            row.update(failed_row("refused", " ".join(str(e).split())))
+            row["wall_time_s"] = time.perf_counter() - wall
+            return row
+        except Exception as e:  # noqa: BLE001
+            row.update(failed_row("error", f"{type(e).__name__}: {' '.join(str(e).split())}"))
+            row["wall_time_s"] = time.perf_counter() - wall
+            return row
+        given = (row["given_x"], row["given_y"], row["given_yaw_deg"])
+        try:
+            closed_point.run_point(scenario, controller, self.spec.closed_loop.noise, row)
+        except (ScenarioError, ValueError) as e:  # refused by run_closed_loop (a controller name)
+            row.update(failed_row("refused", " ".join(str(e).split()), given))
+        except Exception as e:  # noqa: BLE001
+            row.update(failed_row("error", f"{type(e).__name__}: {' '.join(str(e).split())}", given))
+        row["wall_time_s"] = time.perf_counter() - wall
+        return row
+
+    def _given(self, row: Dict[str, Any], sc, params: Dict[str, Any]) -> None:
+        """The given landing of the swept step in the standing sole's frame (closed-loop rows:
+        run_closed_loop does not return the realized footprints)."""
+        fs = sc.footsteps[self.spec.step]
+        stand = self.standing_pose(params)
+        g = relative_pose(stand, (fs.x, fs.y, fs.yaw))
+        row["given_x"], row["given_y"] = g[0], g[1]
+        row["given_yaw_deg"] = math.degrees(g[2])
 
     def _walk(self, prep) -> Dict[str, Any]:
         from legmotion.run import drive

@@ -98,7 +98,8 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     params = spec.parameters
     cols = spec.columns()
     n = len(spec)
-    done = table.done_points(out_dir, params)
+    closed = spec.is_closed_loop
+    done = table.done_points(out_dir, params, closed)
     todo = [i for i in range(n) if i not in done]
     doc: Dict[str, Any] = {"name": spec.name, "digest": digest, "status": "running",
                            "points": n, "source": spec.source, "parameters": params,
@@ -108,7 +109,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     log(f"sweep {spec.name!r}: {n} points, {len(done)} already written, {len(todo)} to run "
         f"({engine} engine)")
 
-    writer = table.PartWriter(out_dir, params)
+    writer = table.PartWriter(out_dir, params, closed_loop=closed)
     count = [0]
 
     def on_row(i: int, row: Dict[str, Any]) -> None:
@@ -140,7 +141,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
     cpu_self, cpu_kids = cpu1[0] - cpu0[0], cpu1[1] - cpu0[1]
     cpu = cpu_self + cpu_kids
 
-    tbl = table.write_table(out_dir, params)
+    tbl = table.write_table(out_dir, params, closed)
     outcomes = Counter(tbl.column("outcome").to_pylist())
     walls = tbl.column("wall_time_s").to_pylist()
     doc.update(status="complete", outcomes=dict(outcomes),
@@ -166,6 +167,14 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
             files += figs.write_figures(spec, tbl, out_dir)
         except Exception as e:  # noqa: BLE001 - figures never lose a sweep
             doc.setdefault("warnings", []).append(f"figures: {e}")
+    if spec.is_push_sweep():
+        from legmotion.sweep import push_figures
+        doc["survivable_impulse"] = push_figures.survivable_impulse(spec, tbl)
+        if figures:
+            try:
+                files += push_figures.write_figures(spec, tbl, out_dir)
+            except Exception as e:  # noqa: BLE001 - figures never lose a sweep
+                doc.setdefault("warnings", []).append(f"push figures: {e}")
     doc["files"] = files
     _write_json(status_path, _clean(doc))
     result = SweepResult(doc)

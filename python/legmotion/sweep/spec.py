@@ -27,8 +27,16 @@ stance); ``single_support``, ``double_support`` [s] and ``step_height`` [m] of e
 (``timing`` and any per-step value); ``initial_double_support``, ``final_double_support`` [s];
 ``robot`` (a bundled name or a robot config path, relative to the sweep file).
 
-Pushes (closed-loop points) are meant to come in as more parameters (``push_*``) whose points a
-closed-loop point runner runs; the names are reserved and refused until then.
+Pushes and controllers make a *closed-loop* sweep: ``push_impulse`` [N s] or ``push_force`` [N],
+``push_direction`` (a name of :data:`legmotion.survival.DIRECTIONS`, inward = toward the leg
+standing at the push time) or ``push_direction_deg`` [deg, world: 0 = +x, 90 = +y],
+``push_time``, ``push_duration`` [s] set the base scenario's first push (``pushes[0]``; what is
+not swept keeps its value there); ``controller`` (any name
+:func:`legmotion.closed_loop.run_closed_loop` accepts). Each point of such a sweep runs as
+``legmotion simulate POINT.yaml --closed-loop --controller C`` would, plus the survival test of
+:func:`legmotion.survival.survival`; the spec's ``closed_loop:`` mapping gives the controller
+when it is not swept (default ``pass_through``, as ``simulate``) and ``noise`` (default true;
+false: ``--no-noise``). ``closed_loop: {}`` runs a sweep of other parameters closed loop.
 
 Anything invalid is refused by :func:`load_sweep_spec` with a :class:`SweepSpecError` whose
 message starts with the path of the offending field (``grid.landing_x.step: ...``,
@@ -51,7 +59,8 @@ __all__ = ["SweepSpecError", "SweepSpec", "Parameter", "PARAMETERS", "load_sweep
            "parse_sweep_spec", "MAX_POINTS"]
 
 MAX_POINTS = 50_000_000
-_TOP_KEYS = ("name", "base", "step", "grid", "random", "run")
+_TOP_KEYS = ("name", "base", "step", "grid", "random", "run", "closed_loop")
+_CLOSED_LOOP_KEYS = ("controller", "noise")
 _RUN_KEYS = ("cycle_budget", "timeout_s", "batch")
 _RANDOM_KEYS = ("samples", "seed", "ranges")
 
@@ -70,7 +79,7 @@ class Parameter:
     """A scenario quantity a sweep may vary."""
     name: str
     unit: str
-    kind: str  # "landing", "timing", "phase", "robot"
+    kind: str  # "landing", "timing", "phase", "robot", "push", "controller"
     minimum: Optional[float] = None  # values must be > minimum (exclusive) when set
     non_negative: bool = False
     text: bool = False
@@ -87,9 +96,20 @@ PARAMETERS: Dict[str, Parameter] = {p.name: p for p in (
     Parameter("initial_double_support", "s", "phase", minimum=0.0, doc="standing before the first step"),
     Parameter("final_double_support", "s", "phase", minimum=0.0, doc="standing after the last step"),
     Parameter("robot", "", "robot", text=True, doc="bundled robot name or robot config path"),
+    Parameter("push_impulse", "N s", "push", non_negative=True, doc="size of the first push (force = impulse / duration)"),
+    Parameter("push_force", "N", "push", non_negative=True, doc="force of the first push"),
+    Parameter("push_direction", "", "push", text=True,
+              doc="direction of the first push by name (legmotion.survival.DIRECTIONS)"),
+    Parameter("push_direction_deg", "deg", "push", doc="direction of the first push in the world (0 = +x, 90 = +y)"),
+    Parameter("push_time", "s", "push", non_negative=True, doc="start of the first push"),
+    Parameter("push_duration", "s", "push", minimum=0.0, doc="duration of the first push"),
+    Parameter("controller", "", "controller", text=True,
+              doc="controller between generator and servos (a name run_closed_loop accepts)"),
 )}
-#: Parameter name prefixes kept for closed-loop points (pushes), refused until they exist.
-RESERVED_PREFIXES = ("push_",)
+#: Parameters that make a sweep closed loop.
+CLOSED_LOOP_KINDS = ("push", "controller")
+#: Pairs of parameters of which a sweep may vary one only.
+EXCLUSIVE = (("push_impulse", "push_force"), ("push_direction", "push_direction_deg"))
 
 
 def _show(value: Any) -> str:
@@ -141,9 +161,6 @@ def _integer(value: Any, path: str, minimum: int) -> int:
 
 
 def _parameter(name: Any, path: str) -> Parameter:
-    if isinstance(name, str) and name.startswith(RESERVED_PREFIXES):
-        raise SweepSpecError(path, "pushes are not supported yet (closed-loop points come with "
-                                   "the pushes work); parameter names push_* are reserved for them")
     if name not in PARAMETERS:
         raise SweepSpecError(path, f"unknown parameter (expected one of {', '.join(PARAMETERS)})")
     return PARAMETERS[name]
@@ -151,8 +168,15 @@ def _parameter(name: Any, path: str) -> Parameter:
 
 def _check_value(p: Parameter, value: Any, path: str) -> Any:
     if p.text:
+        what = {"robot": "a robot name or config path", "controller": "a controller name"}.get(
+            p.name, "a direction name")
         if not isinstance(value, str) or not value:
-            raise SweepSpecError(path, f"must be a robot name or config path, got {_show(value)}")
+            raise SweepSpecError(path, f"must be {what}, got {_show(value)}")
+        if p.name == "push_direction":
+            from legmotion.survival import DIRECTIONS
+            if value not in DIRECTIONS:
+                raise SweepSpecError(path, f"unknown direction {value!r} (expected one of "
+                                           f"{', '.join(DIRECTIONS)})")
         return value
     v = _number(value, path)
     if p.minimum is not None and v <= p.minimum:
@@ -224,6 +248,13 @@ class RunSettings:
     batch: int = 16  # points per task
 
 
+@dataclass(frozen=True)
+class ClosedLoopOptions:
+    """How the points of a closed-loop sweep run (``closed_loop:`` of the spec)."""
+    controller: str = "pass_through"  # when ``controller`` is not swept (simulate's default)
+    noise: bool = True  # False: exact sensor readings (simulate --no-noise)
+
+
 @dataclass
 class SweepSpec:
     """A validated sweep: the base scenario (as its YAML mapping) and the points to run."""
@@ -238,6 +269,8 @@ class SweepSpec:
     seed: int = 0
     run: RunSettings = field(default_factory=RunSettings)
     source: Optional[str] = None
+    #: Closed-loop sweeps (pushes, controllers): how the points run; None: open loop.
+    closed_loop: Optional[ClosedLoopOptions] = None
     _columns: Optional[Dict[str, np.ndarray]] = field(default=None, repr=False)
 
     # -- points ------------------------------------------------------------------------------
@@ -300,11 +333,21 @@ class SweepSpec:
                 "ranges": [[r.name, r.low, r.high, list(r.choices) if r.choices else None]
                            for r in self.ranges],
                 "samples": self.samples, "seed": self.seed,
-                "cycle_budget": self.run.cycle_budget}
+                "cycle_budget": self.run.cycle_budget,
+                **({"closed_loop": {"controller": self.closed_loop.controller,
+                                    "noise": self.closed_loop.noise}}
+                   if self.closed_loop is not None else {})}
 
     def digest(self) -> str:
         text = json.dumps(self.definition(), sort_keys=True, default=str)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    @property
+    def is_closed_loop(self) -> bool:
+        return self.closed_loop is not None
+
+    def is_push_sweep(self) -> bool:
+        return any(PARAMETERS[n].kind == "push" for n in self.parameters)
 
     def is_landing_grid(self) -> bool:
         names = self.parameters
@@ -357,6 +400,8 @@ def apply_parameters(base: Dict[str, Any], step: int, params: Dict[str, Any], ba
             sc[name] = value
         elif p.kind == "robot":
             sc["robot"] = resolve_robot(value, base_dir)
+    if any(PARAMETERS[n].kind == "push" for n in params):
+        _apply_push(sc, params, base_dir)
     if any(PARAMETERS[n].kind == "landing" for n in params):
         _, pose = standing_sole(sc, step)
         pose = pose if pose is not None else standing
@@ -373,6 +418,48 @@ def apply_parameters(base: Dict[str, Any], step: int, params: Dict[str, Any], ba
         target["yaw_deg"] = math.degrees(wyaw) if "landing_yaw_deg" not in params else \
             math.degrees(pose[2]) + params["landing_yaw_deg"]
     return sc
+
+
+def _apply_push(sc: Dict[str, Any], params: Dict[str, Any], base_dir: str) -> None:
+    """Sets the first push of ``sc`` (a scenario mapping, the other parameters applied) from the
+    push parameters; what is not swept keeps the base push's value. A named direction is
+    resolved as :func:`legmotion.survival.push_trial` does (inward = toward the leg standing at
+    the push time), the force as impulse / duration, its components as ``f * d``."""
+    from legmotion.scenario import DEFAULT_PUSH_DURATION
+    pushes = list(sc.get("pushes") or [])
+    first = dict(pushes[0]) if pushes else {}
+    t = float(params.get("push_time", first.get("time", math.nan)))
+    dur = float(params.get("push_duration", first.get("duration", DEFAULT_PUSH_DURATION)))
+    bfx, bfy = float(first.get("fx", 0.0)), float(first.get("fy", 0.0))
+    if "push_force" in params:
+        f = float(params["push_force"])
+    elif "push_impulse" in params:
+        f = float(params["push_impulse"]) / dur
+    else:
+        f = math.hypot(bfx, bfy)
+    if "push_direction" in params:
+        from legmotion.survival import push_direction
+        d = push_direction(params["push_direction"], swinging_at(sc, t, base_dir) or "right")
+    elif "push_direction_deg" in params:
+        a = math.radians(float(params["push_direction_deg"]))
+        d = (math.cos(a), math.sin(a))
+    else:
+        n = math.hypot(bfx, bfy)
+        d = (bfx / n, bfy / n) if n > 0.0 else (1.0, 0.0)
+    push = {"time": t, "fx": float(f * d[0]), "fy": float(f * d[1]), "duration": dur}
+    sc["pushes"] = [push] + pushes[1:]
+
+
+def swinging_at(sc: Dict[str, Any], t: float, base_dir: str) -> Optional[str]:
+    """The foot that swings at time ``t`` in the scenario mapping ``sc`` (None: double support)."""
+    from legmotion.scenario import parse_scenario
+    m = {k: v for k, v in sc.items() if k != "pushes"}
+    s = parse_scenario(copy.deepcopy(m), base_dir=base_dir)
+    for i, f in enumerate(s.footsteps):
+        t0 = s.step_start(i)
+        if t0 <= t < t0 + f.single_support:
+            return f.side
+    return None
 
 
 def resolve_robot(value: str, base_dir: str) -> str:
@@ -490,6 +577,30 @@ def parse_sweep_spec(data: Any, spec_dir: str = ".", source: Optional[str] = Non
             p = _parameter(key, _join("random.ranges", key))
             ranges.append(_random_range(p, value, _join("random.ranges", key)))
 
+    names = [n for n, _ in axes] + [r.name for r in ranges]
+    section = "grid" if has_grid else "random.ranges"
+    for a, b in EXCLUSIVE:
+        if a in names and b in names:
+            raise SweepSpecError(_join(section, b), f"give {a} or {b}, not both")
+    closed = None
+    if data.get("closed_loop") is not None or any(PARAMETERS[n].kind in CLOSED_LOOP_KINDS for n in names):
+        cl = _mapping(data.get("closed_loop") or {}, "closed_loop", _CLOSED_LOOP_KEYS)
+        ctrl = cl.get("controller", ClosedLoopOptions.controller)
+        if not isinstance(ctrl, str) or not ctrl:
+            raise SweepSpecError("closed_loop.controller", f"must be a controller name, got {_show(ctrl)}")
+        noise = cl.get("noise", True)
+        if not isinstance(noise, bool):
+            raise SweepSpecError("closed_loop.noise", f"must be true or false, got {_show(noise)}")
+        closed = ClosedLoopOptions(controller=ctrl, noise=noise)
+    if any(PARAMETERS[n].kind == "push" for n in names) and not scenario.pushes:
+        missing = [g for g in (("push_time",), ("push_impulse", "push_force"),
+                               ("push_direction", "push_direction_deg")) if not set(g) & set(names)]
+        if missing:
+            raise SweepSpecError(_join(section, missing[0][0]),
+                                 "missing: the base scenario has no pushes, so the sweep gives the "
+                                 "push's time, size (push_impulse or push_force) and direction "
+                                 "(push_direction or push_direction_deg)")
+
     run_map = _mapping(data.get("run") or {}, "run", _RUN_KEYS)
     budget = run_map.get("cycle_budget")
     run = RunSettings(
@@ -501,8 +612,9 @@ def parse_sweep_spec(data: Any, spec_dir: str = ".", source: Optional[str] = Non
 
     spec = SweepSpec(name=str(name), base=base, base_dir=base_dir, step=step,
                      mode="grid" if has_grid else "random", axes=axes, ranges=ranges,
-                     samples=samples, seed=seed, run=run, source=source)
+                     samples=samples, seed=seed, run=run, source=source, closed_loop=closed)
     _validate_values(spec)
+    _validate_closed_loop(spec)
     return spec
 
 
@@ -518,6 +630,10 @@ def _validate_values(spec: SweepSpec) -> None:
         p = PARAMETERS[name]
         if p.kind == "landing":
             continue  # any landing is a valid request (what the generator makes of it is the result)
+        if p.kind == "controller":
+            for i, v in enumerate(values):
+                _check_controller(spec, v, _join(path, i))
+            continue
         if p.kind == "robot":
             from legmotion.robot_config import load_robot_config
             for i, v in enumerate(values):
@@ -527,12 +643,55 @@ def _validate_values(spec: SweepSpec) -> None:
                     raise SweepSpecError(_join(path, i), f"cannot load robot {v!r}: "
                                                          f"{' '.join(str(e).split())}") from None
             continue
+        # a push value is applied with the first value of every other push parameter (a push
+        # of a base without pushes needs them all)
+        others = {n: vs[0] for n, vs, _ in per_param if n != name and PARAMETERS[n].kind == "push"} \
+            if p.kind == "push" else {}
         for i, v in enumerate(values[:1] + values[-1:] if len(values) > 2 else values):
-            mapping = apply_parameters(spec.base, spec.step, {name: v}, spec.base_dir)
+            try:
+                mapping = apply_parameters(spec.base, spec.step, {**others, name: v}, spec.base_dir)
+            except Exception as e:  # noqa: BLE001 - e.g. the timing of the swing refused
+                raise SweepSpecError(path, f"value {v!r} makes the scenario invalid "
+                                           f"({' '.join(str(e).split())})") from None
             try:
                 _validate_scenario(mapping, spec.base_dir, "base")
             except SweepSpecError as e:
+                blame = _push_blame(e.path, [n for n, _, _ in per_param]) if p.kind == "push" else None
+                if blame is not None and blame != name:
+                    bpath = next(bp for n, _, bp in per_param if n == blame)
+                    raise SweepSpecError(bpath, f"value {others[blame]!r} makes the scenario "
+                                                f"invalid ({e})") from None
                 raise SweepSpecError(path, f"value {v!r} makes the scenario invalid ({e})") from None
+
+
+def _push_blame(key: str, swept: List[str]) -> Optional[str]:
+    """The swept push parameter that sets the push field ``key`` names (base.pushes[0].time...)."""
+    if not key.startswith("base.pushes[0]."):
+        return None
+    field = key.rsplit(".", 1)[-1]
+    names = {"time": ("push_time",), "duration": ("push_duration",),
+             "fx": ("push_impulse", "push_force"), "fy": ("push_impulse", "push_force")}.get(field, ())
+    return next((n for n in names if n in swept), None)
+
+
+def _validate_closed_loop(spec: SweepSpec) -> None:
+    if spec.closed_loop is not None and "controller" not in spec.parameters:
+        _check_controller(spec, spec.closed_loop.controller, "closed_loop.controller")
+
+
+def _check_controller(spec: SweepSpec, name: str, path: str) -> None:
+    """Refuses a controller name :func:`legmotion.closed_loop.run_closed_loop` does not accept:
+    it is asked to run the base scenario (without pushes) for one control cycle (about 40 ms),
+    so that any name it takes (a controller added later too) passes."""
+    from legmotion.closed_loop import ClosedLoopSettings, run_closed_loop
+    from legmotion.scenario import parse_scenario
+    m = {k: v for k, v in copy.deepcopy(spec.base).items() if k != "pushes"}
+    sc = parse_scenario(m, base_dir=spec.base_dir)
+    try:
+        run_closed_loop(sc, None, controller=name,
+                        settings=ClosedLoopSettings(duration=sc.control_period, calibration_time=0.0))
+    except ValueError as e:
+        raise SweepSpecError(path, " ".join(str(e).split())) from None
 
 
 def load_sweep_spec(path: str) -> SweepSpec:

@@ -5,8 +5,9 @@ each written whole under a temporary name and renamed), so an interrupted sweep 
 the rows of the last two seconds; on resume the parts say which points are done. At the end the rows are
 sorted by point and written as ``DIR/points.parquet``; the parts are removed.
 
-Columns: ``point`` (int64), the varied parameters (float64; ``robot`` string), then
-:data:`legmotion.sweep.point.RESULT_COLUMNS`.
+Columns: ``point`` (int64), the varied parameters (float64; ``robot``, ``push_direction``,
+``controller`` string), then :data:`legmotion.sweep.point.RESULT_COLUMNS`, then for closed-loop
+sweeps :data:`legmotion.sweep.closed_point.CLOSED_LOOP_COLUMNS`.
 """
 from __future__ import annotations
 
@@ -35,12 +36,16 @@ def _pa():
     return pa, pq
 
 
-def schema(parameters: Sequence[str]):
+def schema(parameters: Sequence[str], closed_loop: bool = False):
+    """The table's schema; ``closed_loop``: with :data:`legmotion.sweep.closed_point.CLOSED_LOOP_COLUMNS`."""
     pa, _ = _pa()
     kinds = {"str": pa.string(), "bool": pa.bool_(), "int": pa.int64(), "float": pa.float64()}
     fields = [pa.field("point", pa.int64())]
     fields += [pa.field(p, pa.string() if PARAMETERS[p].text else pa.float64()) for p in parameters]
     fields += [pa.field(n, kinds[k]) for n, k in RESULT_COLUMNS.items()]
+    if closed_loop:
+        from legmotion.sweep.closed_point import CLOSED_LOOP_COLUMNS
+        fields += [pa.field(n, kinds[k]) for n, k in CLOSED_LOOP_COLUMNS.items()]
     return pa.schema(fields)
 
 
@@ -60,10 +65,10 @@ class PartWriter:
     """Collects rows and writes a part every ``flush_rows`` rows or ``flush_s`` seconds."""
 
     def __init__(self, out_dir: str, parameters: Sequence[str], flush_rows: Optional[int] = None,
-                 flush_s: float = 2.0):
+                 flush_s: float = 2.0, closed_loop: bool = False):
         self.dir = os.path.join(out_dir, PARTS_DIR)
         os.makedirs(self.dir, exist_ok=True)
-        self.schema = schema(parameters)
+        self.schema = schema(parameters, closed_loop)
         # LEGMOTION_SWEEP_FLUSH_ROWS: rows per part (tests interrupt a sweep after its first row)
         self.flush_rows = flush_rows or int(os.environ.get("LEGMOTION_SWEEP_FLUSH_ROWS", "512"))
         self.flush_s = flush_s
@@ -87,10 +92,10 @@ class PartWriter:
         self.rows = []
 
 
-def read_parts(out_dir: str, parameters: Sequence[str]):
+def read_parts(out_dir: str, parameters: Sequence[str], closed_loop: bool = False):
     """Every row written so far (a pyarrow Table, unsorted; duplicates of a point removed)."""
     pa, pq = _pa()
-    sch = schema(parameters)
+    sch = schema(parameters, closed_loop)
     paths = sorted(glob.glob(os.path.join(out_dir, PARTS_DIR, "part-*.parquet")))
     tables = []
     for p in paths:
@@ -114,15 +119,15 @@ def read_parts(out_dir: str, parameters: Sequence[str]):
     return table.take(pa.array(np.sort(first)))
 
 
-def done_points(out_dir: str, parameters: Sequence[str]) -> Set[int]:
-    t = read_parts(out_dir, parameters)
+def done_points(out_dir: str, parameters: Sequence[str], closed_loop: bool = False) -> Set[int]:
+    t = read_parts(out_dir, parameters, closed_loop)
     return set(t.column("point").to_pylist())
 
 
-def write_table(out_dir: str, parameters: Sequence[str]):
+def write_table(out_dir: str, parameters: Sequence[str], closed_loop: bool = False):
     """Sorts every written row by point into DIR/points.parquet and removes the parts."""
     pa, _ = _pa()
-    table = read_parts(out_dir, parameters)
+    table = read_parts(out_dir, parameters, closed_loop)
     import pyarrow.compute as pc
     table = table.take(pc.sort_indices(table, sort_keys=[("point", "ascending")]))
     _write_atomic(table, os.path.join(out_dir, TABLE_FILE))

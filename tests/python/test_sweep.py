@@ -345,31 +345,42 @@ def _ray_available():
 
 
 @pytest.mark.skipif(not _ray_available(), reason="needs ray (the [sweep] extra) and unshare")
-def test_a_ray_cluster_of_two_workers_gives_the_same_table(tmp_path, reference):
+def test_a_ray_cluster_of_two_workers_gives_the_same_table(tmp_path, reference, push_reference):
+    """The small landing sweep and the push sweep on a Ray cluster of two workers give the local
+    engine's tables, row for row (every column but wall time)."""
     ref_out, ref = reference
     spec = _write(tmp_path / "small.yaml", SMALL)
-    out = tmp_path / "ray"
+    push_spec = _write(tmp_path / "pushes.yaml", PUSHES)
+    out, push_out = tmp_path / "ray", tmp_path / "ray_pushes"
     bindir = os.path.dirname(sys.executable)
     ray = os.path.join(bindir, "ray")
     temp = f"/tmp/lm-ray-{os.getpid()}"
-    # A network namespace with only the loopback interface: Ray binds 127.0.0.1 there and
-    # nothing leaves the machine. The cluster is started here and stopped at the end.
+    # The cluster runs in namespaces of its own: a network namespace with only the loopback
+    # interface (Ray binds 127.0.0.1 there and nothing leaves the machine) and a PID namespace
+    # (with its own /proc). `ray stop --force` stops every Ray process it can see by name: in
+    # the machine's PID namespace that includes the clusters of any other test run at the same
+    # time (another work tree's, CI's), which made this test fail on a busy machine; here it
+    # sees this cluster only, and the kernel ends whatever is left when the namespace's first
+    # process exits. Started here, stopped at the end.
+    sweep = f"{sys.executable} -m legmotion.cli sweep"
     script = (f"set -e; ip link set lo up; "
               f"{ray} start --head --num-cpus 2 --port 6379 --disable-usage-stats "
               f"--include-dashboard=false --temp-dir {temp} >/dev/null; "
-              f"rc=0; {sys.executable} -m legmotion.cli sweep {spec} --out {out} --ray 127.0.0.1:6379 -q --debug || rc=$?; "
+              f"rc=0; {sweep} {spec} --out {out} --ray 127.0.0.1:6379 -q --debug || rc=$?; "
+              f"[ $rc -ne 0 ] || {sweep} {push_spec} --out {push_out} --ray 127.0.0.1:6379 -q --debug || rc=$?; "
               f"{ray} stop --force >/dev/null 2>&1 || true; exit $rc")
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", PATH=bindir + os.pathsep + os.environ["PATH"])
-    r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,
-                       timeout=300, env=env)
+    r = subprocess.run(["unshare", "--net", "--pid", "--fork", "--mount-proc", "bash", "-c", script],
+                       capture_output=True, text=True, timeout=600, env=env)
     shutil.rmtree(temp, ignore_errors=True)
     if r.returncode != 0 and "unshare" in r.stderr and "Operation not permitted" in r.stderr:
-        pytest.skip("unshare --net is not permitted here")
+        pytest.skip("unshare --net --pid is not permitted here")
     assert r.returncode == 0, r.stderr[-3000:]
     from legmotion.sweep.table import read_table
     _same_rows(read_table(str(out)), ref.table)
     doc = json.loads((out / "sweep.json").read_text())
     assert doc["engine"] == "ray" and doc["run"]["workers"] == 2
+    _same_rows(read_table(str(push_out)), push_reference[1].table)
 
 
 class CrashingRunner(PointRunner):

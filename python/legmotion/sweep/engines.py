@@ -217,14 +217,15 @@ def _ray_batch(spec, runner: str, indices: List[int]) -> List[Any]:
 
 
 def _connect(ray, address: str, log: Callable[[str], None], patience_s: float = 60.0) -> None:
-    """ray.init on the cluster at ``address``, retried for ``patience_s`` while the cluster is not
-    reachable yet (a cluster just started by ``ray start`` on a busy machine may not answer its
-    first connection: measured in the two-worker test cluster at load 5-8)."""
+    """ray.init on the cluster at ``address``, tried again every 0.25 s for up to ``patience_s``
+    while the cluster does not answer yet (a cluster whose ``ray start`` has just returned, on a
+    busy machine), then until it has a CPU to offer (its first node registered)."""
     deadline = time.monotonic() + patience_s
+    said = False
     while True:
         try:
             ray.init(address=address, log_to_driver=False, logging_level="ERROR")
-            return
+            break
         except ConnectionError as e:
             try:
                 ray.shutdown()
@@ -232,8 +233,14 @@ def _connect(ray, address: str, log: Callable[[str], None], patience_s: float = 
                 pass
             if time.monotonic() > deadline:
                 raise
-            log(f"Ray cluster at {address} not reachable yet ({' '.join(str(e).split())[:200]}); retrying")
-            time.sleep(2.0)
+            if not said:
+                log(f"Ray cluster at {address} not reachable yet ({' '.join(str(e).split())[:200]}); retrying")
+                said = True
+            time.sleep(0.25)
+    while ray.cluster_resources().get("CPU", 0) < 1:
+        if time.monotonic() > deadline:
+            raise ConnectionError(f"the Ray cluster at {address} has no CPU to run points on")
+        time.sleep(0.1)
 
 
 def run_ray(spec, indices: Sequence[int], on_row: OnRow, address: str = "auto",

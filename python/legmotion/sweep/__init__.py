@@ -9,8 +9,10 @@
     m.query(0.2, 0.19, 0.0)                          # what legmotion makes of this landing
 
 Modules: :mod:`~legmotion.sweep.spec` (the sweep file), :mod:`~legmotion.sweep.point` (one point
-in-process), :mod:`~legmotion.sweep.engines` (local pool, Ray), :mod:`~legmotion.sweep.table`
+in-process), :mod:`~legmotion.sweep.closed_point` (a closed-loop point: pushes, controllers),
+:mod:`~legmotion.sweep.engines` (local pool, Ray), :mod:`~legmotion.sweep.table`
 (Parquet), :mod:`~legmotion.sweep.lookup` (the planners' map), :mod:`~legmotion.sweep.figures`,
+:mod:`~legmotion.sweep.push_figures`,
 :mod:`~legmotion.sweep.command` (the subcommand). pyarrow and Ray (the ``[sweep]`` extra) are
 imported only when needed.
 """

@@ -14,12 +14,15 @@ __all__ = ["add_parser", "main"]
 _DESCRIPTION = """\
 Run many walks from one base scenario: a grid or random samples over the landing of a step
 (x, y, yaw relative to the standing sole), timing, step height or robot, each through the
-in-process generator and verdict. Writes into DIR:
+in-process generator and verdict; or over a push (push_impulse/push_force, push_direction/
+push_direction_deg, push_time, push_duration) and the controller, each point closed loop as
+'legmotion simulate --closed-loop' runs it, with the survival test. Writes into DIR:
 
   points.parquet   one row per point: parameters, outcome, failed check, realized landing,
                    modified_by, min leg distance, ZMP margin, relaxed cycles, wall time
   map.npz          landing grids: the lookup for footstep planners (legmotion.sweep.SteppingMap)
-  figures/*.png    landing sweeps: feasible-stepping maps per yaw and timing
+  figures/*.png    landing sweeps: feasible-stepping maps per yaw and timing;
+                   push sweeps: survived/fell over direction and impulse (polar)
   sweep.json       the spec, its digest, status, counts and timing
 
 Started again on the same DIR with the same spec, a sweep resumes where it stopped.

@@ -5,7 +5,8 @@
     DIR/sweep.json        the spec, its digest, status (running/complete), counts, timing
     DIR/points.parquet    one row per point, sorted by point (legmotion.sweep.table)
     DIR/map.npz           landing grids only: the lookup for planners (legmotion.sweep.lookup)
-    DIR/figures/*.png     landing sweeps: the feasible-stepping maps (legmotion.sweep.figures)
+    DIR/figures/*.png     landing sweeps: the feasible-stepping maps (legmotion.sweep.figures);
+                          push sweeps: survived/fell over direction x impulse (push_figures)
 
 While it runs, rows go to ``DIR/parts/``; started again on the same folder with the same spec
 (same digest), it runs only the points not written yet. A folder holding another spec's sweep

@@ -112,6 +112,22 @@ def write_scenario_file(path: str, stem: str, prep, core) -> None:
         lines.append(f"locked_joint {j} {v!r}")
     for p in c.sole_polygon:
         lines.append(f"sole_point {float(p[0])!r} {float(p[1])!r}")
+    for side in ("left", "right"):
+        for p in getattr(c, f"{side}_sole_polygon"):
+            lines.append(f"sole_point_of {side} {float(p[0])!r} {float(p[1])!r}")
+        o = getattr(c, f"{side}_sole_offset")
+        if o.parent_link:
+            lines.append(f"sole_offset {side} {o.parent_link} " + " ".join(repr(float(v)) for v in list(o.xyz) + list(o.rpy)))
+    for j, o in dict(c.joint_limits).items():
+        for field in ("lower", "upper", "velocity"):
+            v = float(getattr(o, field))
+            if not math.isnan(v):
+                lines.append(f"joint_limit {j} {field} {v!r}")
+    zmp = str(c.zmp_point).split(".")[-1]
+    if zmp == "SoleFrame":
+        lines.append("zmp_point sole_frame")
+    elif zmp == "Custom":
+        lines.append("zmp_point custom " + " ".join(repr(float(v)) for v in list(c.left_zmp_point) + list(c.right_zmp_point)))
     for s in c.collision_spheres:
         cx, cy, cz = (float(x) for x in s.center)
         lines.append(f"sphere {s.name} {s.link} {cx!r} {cy!r} {cz!r} {float(s.radius)!r}")
@@ -273,6 +289,13 @@ def main(argv=None) -> int:
             name = "pink" if barrier else "pink_no_barrier"
             print(f"bench: {name} ({rp.n} cycles)", file=sys.stderr)
             peer_results[name] = peers.run_pink_peer(cfg, params, rp, barrier, "daqp", passes["pink"])
+        placo_py = peers.placo_python(ROOT)
+        if placo_py:
+            print(f"bench: placo with and without its self-collision constraint ({rp.n} cycles, {placo_py})",
+                  file=sys.stderr)
+            peer_results.update(peers.run_placo_peer(placo_py, cfg, params, replay["file"], passes["pink"], work))
+        else:
+            print("bench: placo skipped (no .venv-placo; see bench/README.md)", file=sys.stderr)
 
     # 5. results
     allc = cpp["all"]
@@ -291,6 +314,12 @@ def main(argv=None) -> int:
                 "pink.solve_ik (tasks, limits, SelfCollisionBarrier, qpsolvers -> daqp), 18 variables "
                 "(free flyer + 12 joints), all in Python",
         "pink_no_barrier": "as pink without the collision model and barrier (no collision avoidance at all)",
+        "placo": "PlaCo 0.10.2 KinematicsSolver (own venv, Pinocchio 3.8): update_kinematics + targets + "
+                 "solve: support sole hard, waist hard, swing sole z and orientation hard and x, y soft at "
+                 "W_e(phase), regularization 1, joint and velocity limits, AvoidSelfCollisionsKinematicsConstraint "
+                 "(coal spheres at the config's placements, the same 25 pairs, margin d_s, trigger d_i), "
+                 "18 variables (free flyer + 12 joints), its C++ solver called from Python",
+        "placo_no_collisions": "as placo without the self-collision constraint (no collision avoidance at all)",
         "python_quadprog": "Pinocchio Python kinematics + numpy dampers and assembly of the same 14-variable QP "
                            "as LegQp + quadprog.solve_qp",
         "python_daqp": "as python_quadprog, solved by daqp.solve",
@@ -464,19 +493,24 @@ def print_table(r: Dict) -> None:
         prow(f"  one cycle (#{rp['repeat_one_cycle']['cycle']}) repeated: noise", rp["repeat_one_cycle"]["cycle_us"], None)
         labels = {"proxsuite": "ProxQP dense cold (C++) + kinematics", "proxsuite_warm": "ProxQP dense warm (C++) + kinematics",
                   "python_quadprog": "numpy+Pinocchio QP, quadprog", "python_daqp": "numpy+Pinocchio QP, daqp",
-                  "pink": "pink + SelfCollisionBarrier (daqp)", "pink_no_barrier": "pink, no barrier (daqp)"}
-        for name in ("proxsuite", "proxsuite_warm", "python_quadprog", "python_daqp", "pink", "pink_no_barrier"):
+                  "pink": "pink + SelfCollisionBarrier (daqp)", "pink_no_barrier": "pink, no barrier (daqp)",
+                  "placo": "PlaCo + self-collision constraint", "placo_no_collisions": "PlaCo, no collision constraint"}
+        for name in ("proxsuite", "proxsuite_warm", "python_quadprog", "python_daqp", "pink", "pink_no_barrier",
+                     "placo", "placo_no_collisions"):
             if name in r["peers"]:
                 p = r["peers"][name]
                 prow(labels[name], p["cycle_us"], p["ratio"])
                 for part, label in (("kinematics_us", "kinematics (Pinocchio Python)"), ("assembly_us", "dampers + assembly (numpy)"),
                                     ("solve_us", "solver call"), ("update_us", "Configuration.update"),
-                                    ("solve_ik_us", "pink.solve_ik"), ("qp_us", "QP init/update + solve")):
+                                    ("solve_ik_us", "pink.solve_ik"), ("qp_us", "QP init/update + solve"),
+                                    ("update_kinematics_us", "RobotWrapper.update_kinematics"),
+                                    ("kinematics_solver_us", "KinematicsSolver.solve")):
                     if part in p:
                         prow("  " + label, p[part], None)
         print("\nwhat each row includes:")
         print(f"  legmotion (ratio baseline): {lm['replay']['includes']}")
-        for name in ("proxsuite", "proxsuite_warm", "python_quadprog", "python_daqp", "pink", "pink_no_barrier"):
+        for name in ("proxsuite", "proxsuite_warm", "python_quadprog", "python_daqp", "pink", "pink_no_barrier",
+                     "placo", "placo_no_collisions"):
             if name in r["peers"]:
                 print(f"  {name}: {r['peers'][name]['includes']}")
         print("\nagreement with legmotion's solution on the replayed cycles (max |x - x_legmotion|):")

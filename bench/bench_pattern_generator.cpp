@@ -156,6 +156,8 @@ std::string rest_of(std::istringstream& in) {
 //   robot_name <text> | urdf_path <path> | root_link <link>
 //   leg_joints left|right <6 joints> | sole_frame left|right <frame> | locked_joint <joint> <value>
 //   sole_point <x> <y> | sphere <name> <link> <cx> <cy> <cz> <radius> | pair <sphere> <sphere>
+//   sole_point_of left|right <x> <y> | sole_offset left|right <parent> <x> <y> <z> <r> <p> <y>
+//   joint_limit <joint> lower|upper|velocity <value> | zmp_point sole_centre|sole_frame|custom [lx ly rx ry]
 //   half_sitting <12 values>
 //   setting <GeneratorSettings field> <value>
 //   start left|right <x> <y> <yaw> | initial_double_support <s> | final_double_support <s>
@@ -203,6 +205,33 @@ ScenarioSpec read_scenario(const std::string& path) {
     } else if (key == "sole_point") {
       const double x = num();
       sc.robot.sole_polygon.emplace_back(x, num());
+    } else if (key == "sole_point_of") {  // a foot's own outline
+      const Side s = side_of(word(), where);
+      const double x = num();
+      sc.robot.sole_polygons[index(s)].emplace_back(x, num());
+    } else if (key == "sole_offset") {  // a sole frame added by the config
+      const Side s = side_of(word(), where);
+      SoleOffset& o = sc.robot.sole_offsets[index(s)];
+      o.parent_link = word();
+      for (int k = 0; k < 3; ++k) o.xyz[k] = num();
+      for (int k = 0; k < 3; ++k) o.rpy[k] = num();
+    } else if (key == "joint_limit") {  // joint_limit <joint> lower|upper|velocity <value>
+      const std::string j = word(), field = word();
+      JointLimitOverride& o = sc.robot.joint_limits[j];
+      (field == "lower" ? o.lower : field == "upper" ? o.upper : o.velocity) = num();
+    } else if (key == "zmp_point") {  // zmp_point sole_centre|sole_frame | zmp_point custom lx ly rx ry
+      const std::string m = word();
+      if (m == "sole_frame") {
+        sc.robot.zmp_point = ZmpPoint::SoleFrame;
+      } else if (m == "custom") {
+        sc.robot.zmp_point = ZmpPoint::Custom;
+        for (int k = 0; k < 2; ++k) {
+          const double x = num();
+          sc.robot.zmp_points[k] = Eigen::Vector2d(x, num());
+        }
+      } else {
+        sc.robot.zmp_point = ZmpPoint::SoleCentre;
+      }
     } else if (key == "sphere") {
       CollisionSphere s;
       s.name = word();

@@ -455,3 +455,39 @@ def run_pink_peer(config, params: QpParameters, rp: Replay, barrier: bool, solve
             "solve_ik_us": summarize(t_solve), "failures": failures, "solver": solver,
             "agreement": {"compared": len(diffs), "max_qdot_diff": max(diffs) if diffs else math.nan,
                           "median_qdot_diff": float(np.median(diffs)) if diffs else math.nan}}
+
+
+# ---------------------------------------------------------------------------------------------
+# PlaCo (bench/placo_peer.py, in its own environment: it needs Pinocchio 3.8)
+
+
+def placo_python(root: str) -> Optional[str]:
+    """The interpreter that has PlaCo: $LEGMOTION_PLACO_PYTHON, else ROOT/.venv-placo/bin/python."""
+    import os
+    p = os.environ.get("LEGMOTION_PLACO_PYTHON") or os.path.join(root, ".venv-placo", "bin", "python")
+    return p if os.path.exists(p) else None
+
+
+def run_placo_peer(python: str, config, params: QpParameters, replay_file: str, passes: int, work: str) -> Dict:
+    """PlaCo's KinematicsSolver with and without its self-collision constraint on the recorded
+    problems (bench/placo_peer.py run by `python`); {"placo": ..., "placo_no_collisions": ...}."""
+    import dataclasses
+    import json
+    import os
+    import subprocess
+    spec = {
+        "urdf_path": config.urdf_path, "joint_names": list(config.joint_names()),
+        "locked": {k: float(v) for k, v in dict(config.locked_joints).items()},
+        "sole_frames": [config.left_sole_frame, config.right_sole_frame], "root_link": config.root_link,
+        "spheres": [{"name": s.name, "link": s.link, "center": [float(c) for c in s.center], "radius": float(s.radius)}
+                    for s in config.collision_spheres],
+        "pairs": [list(p) for p in config.collision_pairs], "params": dataclasses.asdict(params),
+    }
+    spec_file, out_file = os.path.join(work, "placo_spec.json"), os.path.join(work, "placo_out.json")
+    with open(spec_file, "w") as f:
+        json.dump(spec, f)
+    here = os.path.dirname(os.path.abspath(__file__))
+    subprocess.run([python, os.path.join(here, "placo_peer.py"), spec_file, replay_file, str(passes), out_file],
+                   check=True)
+    with open(out_file) as f:
+        return json.load(f)

@@ -347,6 +347,48 @@ def run_numpy_peer(config, params: QpParameters, rp: Replay, solver: str, passes
 # pink
 
 
+def one_period_target(K: float, dt: float, ref_p, ref_R, ref_v, current: pin.SE3) -> pin.SE3:
+    """The pose that legmotion's required velocity x' = v_ref + K [p_ref - p; log(R_ref R^T)]
+    reaches from `current` in one period (an IK peer's target with task gain 1)."""
+    v = ref_v.copy()
+    v[:3] += K * (ref_p - current.translation)
+    v[3:] += K * pin.log3(ref_R @ current.rotation.T)
+    return pin.SE3(pin.exp3(v[3:] * dt) @ current.rotation, current.translation + v[:3] * dt)
+
+
+def replay_loop(peer, rp: Replay, passes: int, errors: Optional[List[str]] = None):
+    """peer.cycle(rp, k) over every recorded cycle, `passes` times: the time of each call, the
+    peer's own split (peer.times_us, 3 parts), the first pass's max |qdot - legmotion's| per
+    cycle that legmotion solved, and the failed cycles (exceptions)."""
+    t_all, parts, diffs, failures = [], ([], [], []), [], 0
+    for pass_ in range(passes):
+        for k in range(rp.n):
+            peer.times_us = None
+            t0 = time.perf_counter_ns()
+            try:
+                v = peer.cycle(rp, k)
+            except Exception as e:  # NoSolutionFound, NotWithinConfigurationLimits, QPError
+                v = None
+                if errors is not None and len(errors) < 3:
+                    errors.append(f"cycle {k}: {e}")
+            t1 = time.perf_counter_ns()
+            t_all.append((t1 - t0) / 1e3)
+            if peer.times_us:
+                for lst, t in zip(parts, peer.times_us):
+                    lst.append(t)
+            if pass_ == 0:
+                if v is None:
+                    failures += 1
+                elif rp.status[k] == 0:
+                    diffs.append(float(np.max(np.abs(v - rp.x[k, :12]))))
+    return t_all, parts, diffs, failures
+
+
+def qdot_agreement(diffs: List[float]) -> Dict:
+    return {"compared": len(diffs), "max_qdot_diff": max(diffs) if diffs else math.nan,
+            "median_qdot_diff": float(np.median(diffs)) if diffs else math.nan}
+
+
 class PinkPeer:
     """pink's differential IK on the same problem.
 
@@ -396,10 +438,7 @@ class PinkPeer:
         self.K = params.task_gain
 
     def _target(self, ref_p, ref_R, ref_v, current: pin.SE3) -> pin.SE3:
-        v = ref_v.copy()
-        v[:3] += self.K * (ref_p - current.translation)
-        v[3:] += self.K * pin.log3(ref_R @ current.rotation.T)
-        return pin.SE3(pin.exp3(v[3:] * self.dt) @ current.rotation, current.translation + v[:3] * self.dt)
+        return one_period_target(self.K, self.dt, ref_p, ref_R, ref_v, current)
 
     def cycle(self, rp: Replay, k: int) -> np.ndarray:
         """One IK step of cycle k; returns the leg joint velocities in legmotion's order."""
@@ -431,30 +470,10 @@ class PinkPeer:
 
 def run_pink_peer(config, params: QpParameters, rp: Replay, barrier: bool, solver: str, passes: int) -> Dict:
     peer = PinkPeer(config, params, barrier, solver)
-    t_all, t_update, t_targets, t_solve, diffs, failures = [], [], [], [], [], 0
-    for pass_ in range(passes):
-        for k in range(rp.n):
-            peer.times_us = None
-            t0 = time.perf_counter_ns()
-            try:
-                v = peer.cycle(rp, k)
-            except Exception:  # NoSolutionFound, NotWithinConfigurationLimits
-                v = None
-            t1 = time.perf_counter_ns()
-            t_all.append((t1 - t0) / 1e3)
-            if peer.times_us:
-                t_update.append(peer.times_us[0])
-                t_targets.append(peer.times_us[1])
-                t_solve.append(peer.times_us[2])
-            if pass_ == 0:
-                if v is None:
-                    failures += 1
-                elif rp.status[k] == 0:
-                    diffs.append(float(np.max(np.abs(v - rp.x[k, :12]))))
+    t_all, (t_update, t_targets, t_solve), diffs, failures = replay_loop(peer, rp, passes)
     return {"cycle_us": summarize(t_all), "update_us": summarize(t_update), "targets_us": summarize(t_targets),
             "solve_ik_us": summarize(t_solve), "failures": failures, "solver": solver,
-            "agreement": {"compared": len(diffs), "max_qdot_diff": max(diffs) if diffs else math.nan,
-                          "median_qdot_diff": float(np.median(diffs)) if diffs else math.nan}}
+            "agreement": qdot_agreement(diffs)}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -22,7 +22,6 @@ update, targets, solve) and the joint velocities' difference from legmotion's so
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import sys
@@ -112,10 +111,7 @@ class PlacoPeer:
         self.dt = params.dt
 
     def _target(self, ref_p, ref_R, ref_v, current: pin.SE3) -> pin.SE3:
-        v = ref_v.copy()
-        v[:3] += self.K * (ref_p - current.translation)
-        v[3:] += self.K * pin.log3(ref_R @ current.rotation.T)
-        return pin.SE3(pin.exp3(v[3:] * self.dt) @ current.rotation, current.translation + v[:3] * self.dt)
+        return peers.one_period_target(self.K, self.dt, ref_p, ref_R, ref_v, current)
 
     def cycle(self, rp: peers.Replay, k: int) -> np.ndarray:
         r = self.robot
@@ -149,36 +145,14 @@ class PlacoPeer:
 
 
 def run(spec, rp: peers.Replay, collisions: bool, passes: int):
-    params = peers.QpParameters(**spec["params"])
-    peer = PlacoPeer(spec, params, collisions)
-    t_all, t_update, t_targets, t_solve, diffs, failures, errors = [], [], [], [], [], 0, []
-    for pass_ in range(passes):
-        for k in range(rp.n):
-            peer.times_us = None
-            t0 = time.perf_counter_ns()
-            try:
-                v = peer.cycle(rp, k)
-            except Exception as e:  # QPError: infeasible
-                v = None
-                if len(errors) < 3:
-                    errors.append(f"cycle {k}: {e}")
-            t1 = time.perf_counter_ns()
-            t_all.append((t1 - t0) / 1e3)
-            if peer.times_us:
-                t_update.append(peer.times_us[0])
-                t_targets.append(peer.times_us[1])
-                t_solve.append(peer.times_us[2])
-            if pass_ == 0:
-                if v is None:
-                    failures += 1
-                elif rp.status[k] == 0:
-                    diffs.append(float(np.max(np.abs(v - rp.x[k, :12]))))
     import placo
+    peer = PlacoPeer(spec, peers.QpParameters(**spec["params"]), collisions)
+    errors = []
+    t_all, (t_update, t_targets, t_solve), diffs, failures = peers.replay_loop(peer, rp, passes, errors)
     return {"cycle_us": peers.summarize(t_all), "update_kinematics_us": peers.summarize(t_update),
             "targets_us": peers.summarize(t_targets), "kinematics_solver_us": peers.summarize(t_solve),
             "failures": failures, "errors": errors, "placo_version": getattr(placo, "__version__", "0.10.2"),
-            "agreement": {"compared": len(diffs), "max_qdot_diff": max(diffs) if diffs else math.nan,
-                          "median_qdot_diff": float(np.median(diffs)) if diffs else math.nan}}
+            "agreement": peers.qdot_agreement(diffs)}
 
 
 def main(argv):

@@ -158,7 +158,7 @@ def run_sweep(spec: SweepSpec, out_dir: str, engine: str = "local", workers: Opt
                host={"machine": platform.node(), "cpus": os.cpu_count(),
                      "python": platform.python_version()})
     files = [table.TABLE_FILE]
-    if spec.is_landing_grid():
+    if spec.is_landing_grid() and not spec.is_closed_loop:  # closed loop: no realized landings
         from legmotion.sweep import lookup
         lookup.write_map(spec, tbl, out_dir)
         files.append(lookup.MAP_FILE)

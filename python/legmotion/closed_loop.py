@@ -495,6 +495,11 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     closed = {
         "controller": controller.name(),
         "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else None,
+        # the stabilizer's admittance-gain scale and the stance-leg compliance it measured, at the end
+        "stabilizer_gain_scale": (float(controller.state.gain_scale)
+                                  if isinstance(controller, core.Stabilizer) else None),
+        "stabilizer_compliance": (float(controller.state.compliance)
+                                  if isinstance(controller, core.Stabilizer) else None),
         "noise": ({"enabled": False} if settings.noise.get("enabled", True) is False else
                   {**NOISE_DEFAULTS, **settings.noise}),
         "sensor_delay_cycles": 1,

@@ -25,6 +25,7 @@ void expose_stabilizer(nb::module_& m) {
       .def_rw("polygon_margin", &StabilizerSettings::polygon_margin, "[m]")
       .def_rw("distribution", &StabilizerSettings::distribution)
       .def_rw("foot_damping", &StabilizerSettings::foot_damping)
+      .def_rw("contact_damping", &StabilizerSettings::contact_damping)
       .def_rw("cop_damping", &StabilizerSettings::cop_damping, "D [N m s/rad]")
       .def_rw("tilt_time_constant", &StabilizerSettings::tilt_time_constant, "T [s]")
       .def_rw("max_tilt", &StabilizerSettings::max_tilt, "[rad]")
@@ -32,6 +33,7 @@ void expose_stabilizer(nb::module_& m) {
       .def_rw("force_difference", &StabilizerSettings::force_difference)
       .def_rw("force_damping", &StabilizerSettings::force_damping, "D_z [N s/m]")
       .def_rw("height_time_constant", &StabilizerSettings::height_time_constant, "T_z [s]")
+      .def_rw("touch_ground_height", &StabilizerSettings::touch_ground_height)
       .def_rw("landing_admittance", &StabilizerSettings::landing_admittance)
       .def_rw("landing_damping", &StabilizerSettings::landing_damping, "D_l [N s/m]")
       .def_rw("landing_dead_band", &StabilizerSettings::landing_dead_band, "[N]")
@@ -42,6 +44,11 @@ void expose_stabilizer(nb::module_& m) {
       .def_rw("landing_hold", &StabilizerSettings::landing_hold)
       .def_rw("max_landing_rate", &StabilizerSettings::max_landing_rate, "[m/s]")
       .def_rw("landing_hold_height", &StabilizerSettings::landing_hold_height, "[m]")
+      .def_rw("compliance_scaling", &StabilizerSettings::compliance_scaling)
+      .def_rw("reference_compliance", &StabilizerSettings::reference_compliance, "[m/N]")
+      .def_rw("compliance_time_constant", &StabilizerSettings::compliance_time_constant, "[s]")
+      .def_rw("min_gain_scale", &StabilizerSettings::min_gain_scale)
+      .def_rw("max_gain_scale", &StabilizerSettings::max_gain_scale)
       .def_rw("air_time_constant", &StabilizerSettings::air_time_constant, "T_air [s]")
       .def("validate", &StabilizerSettings::validate);
 
@@ -57,7 +64,10 @@ void expose_stabilizer(nb::module_& m) {
       .def_prop_ro("force_target", [](const StabilizerState& s) { return Eigen::Vector2d(s.force_target[0], s.force_target[1]); })
       .def_prop_ro("tilt", [](const StabilizerState& s) { return std::make_pair(s.tilt[0], s.tilt[1]); })
       .def_prop_ro("height", [](const StabilizerState& s) { return Eigen::Vector2d(s.height[0], s.height[1]); })
+      .def_prop_ro("ground_height", [](const StabilizerState& s) { return Eigen::Vector2d(s.ground_height[0], s.ground_height[1]); }, "[m] left, right")
       .def_ro("sag", &StabilizerState::sag)
+      .def_ro("compliance", &StabilizerState::compliance, "[m/N]")
+      .def_ro("gain_scale", &StabilizerState::gain_scale)
       .def_ro("support", &StabilizerState::support)
       .def_ro("double_support", &StabilizerState::double_support);
 

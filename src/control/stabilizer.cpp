@@ -11,6 +11,8 @@ namespace legmotion {
 
 namespace {
 
+constexpr double kComplianceMinForce = 200.0;  // [N] the stance load above which the sag is used
+
 double clamp(double v, double lim) { return std::max(-lim, std::min(lim, v)); }
 
 Pose2 ground(const Eigen::Isometry3d& T) {
@@ -111,6 +113,12 @@ void StabilizerSettings::validate() const {
   pos(sag_time_constant, "sag_time_constant");
   pos(max_landing_rate, "max_landing_rate");
   nonneg(landing_hold_height, "landing_hold_height");
+  pos(reference_compliance, "reference_compliance");
+  pos(compliance_time_constant, "compliance_time_constant");
+  pos(min_gain_scale, "min_gain_scale");
+  pos(max_gain_scale, "max_gain_scale");
+  if (min_gain_scale > 1.0) throw InvalidArgument("min_gain_scale", "must be at most 1");
+  if (max_gain_scale < 1.0) throw InvalidArgument("max_gain_scale", "must be at least 1");
 }
 
 Stabilizer::Stabilizer(const PatternGenerator& generator, const StabilizerSettings& settings)
@@ -122,6 +130,7 @@ Stabilizer::Stabilizer(const PatternGenerator& generator, const StabilizerSettin
   for (Side s : {Side::Left, Side::Right})
     sole_[index(s)] = ConvexPolygon::from_points(model_.config().sole_polygon_of(s));
   kin_.resize(model_.n_spheres());
+  state_.compliance = settings_.reference_compliance;
 }
 
 Stabilizer::~Stabilizer() = default;
@@ -163,8 +172,10 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
   const Eigen::Matrix3d Rd = Eigen::Quaterniond::FromTwoVectors(R_kin.col(2), R_imu.col(2)).toRotationMatrix();
   const Eigen::Vector3d c_kin = pS + r_kin;
   kin_meas_swing_z_ = kin_.swing_sole_in_support.translation().z();
+  const double meas_waist_z = kin_.waist_in_support.translation().z();
   model_.compute(in.command->q, ref.support, kin_);
   kin_cmd_swing_z_ = kin_.swing_sole_in_support.translation().z();
+  const double leg_sag = kin_.waist_in_support.translation().z() - meas_waist_z;  // the stance leg's
   model_.compute(ref.q, ref.support, kin_);
   const Eigen::Vector3d c_ref = pS + S.linear() * kin_.com;
   if (!started_) {
@@ -240,6 +251,9 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     }
   } else {
     alpha[is] = 1.0;
+    // a foot that touches before its landing (early touch-down): its CoP aims at its point
+    // nearest to p_d, with no load asked of it
+    target_world[io] = project_inside(foot[io], pd, s.polygon_margin);
   }
   for (int i = 0; i < 2; ++i) {
     const Eigen::Isometry3d& T = ref.sole[i];
@@ -248,15 +262,25 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     state_.force_target[i] = alpha[i] * F;
   }
 
+  // The admittance gains scaled to the measured compliance of the stance leg (a loop of
+  // bandwidth K/D keeps its bandwidth when D follows K).
+  const double g = s.compliance_scaling
+                       ? std::max(s.min_gain_scale, std::min(s.max_gain_scale, s.reference_compliance /
+                                                                                 std::max(state_.compliance, 1e-12)))
+                       : 1.0;
+  state_.gain_scale = g;
+  const double D = g * s.cop_damping, Dz = g * s.force_damping, Dl = g * s.landing_damping;
+
   // ---- (4) foot damping: the ankle tilt from the CoP error, per foot on the ground
   for (int i = 0; i < 2; ++i) {
     Eigen::Vector2d& th = state_.tilt[i];
     const double fz = ce.normal_force[i];
-    const bool on_ground = i == is || ds;
+    // on the ground by the plan, or by the F/T sensor (an early touch-down)
+    const bool on_ground = i == is || ds || (s.contact_damping && ce.contact[i]);
     if (s.foot_damping && on_ground && fz > s.min_force) {
       const Eigen::Vector2d dp = state_.cop_target[i] - ce.cop_in_sole[i];
-      th.y() += dt * (fz * dp.x() / s.cop_damping - th.y() / s.tilt_time_constant);
-      th.x() += dt * (-fz * dp.y() / s.cop_damping - th.x() / s.tilt_time_constant);
+      th.y() += dt * (fz * dp.x() / D - th.y() / s.tilt_time_constant);
+      th.x() += dt * (-fz * dp.y() / D - th.x() / s.tilt_time_constant);
     } else {
       th -= th * std::min(1.0, dt / (on_ground ? s.tilt_time_constant : s.air_time_constant));
     }
@@ -268,11 +292,14 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
   // stance leg's sag in single support, every change at most max_height_rate
   double* h = state_.height;
   double target[2] = {h[0], h[1]};
-  for (int i = 0; i < 2; ++i) target[i] -= target[i] * std::min(1.0, dt / s.height_time_constant);
+  // every h_i returns to the height of the ground under its sole (0 but after an early
+  // touch-down, below) with T_z
+  for (int i = 0; i < 2; ++i)
+    target[i] -= (target[i] - state_.ground_height[i]) * std::min(1.0, dt / s.height_time_constant);
   if (ds && s.force_difference) {
     const double err = (state_.force_target[io] - state_.force_target[is]) -
                        (ce.normal_force[io] - ce.normal_force[is]);
-    const double u = -err / s.force_damping;  // rate of h_o - h_s
+    const double u = -err / Dz;  // rate of h_o - h_s
     target[io] += dt * 0.5 * u;
     target[is] -= dt * 0.5 * u;
   }
@@ -282,12 +309,16 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     if (ref.support == sup && !ref.double_support) {
       const double sag = kin_cmd_swing_z_ - kin_meas_swing_z_;
       state_.sag += std::min(1.0, dt / s.sag_time_constant) * (sag - state_.sag);
+      // the stance leg's compliance: the sag of the waist over its sole per newton of its load
+      const double fs = ce.normal_force[is];
+      if (fs > kComplianceMinForce)
+        state_.compliance += std::min(1.0, dt / s.compliance_time_constant) * (leg_sag / fs - state_.compliance);
     }
     const double aim = s.sag_compensation ? state_.sag : 0.0;
     target[io] = h[io] + (aim - h[io]) * std::min(1.0, dt / s.air_time_constant);
     if (s.landing_admittance) {
       const double f = ce.normal_force[io] - s.landing_dead_band;
-      if (f > 0.0) target[io] += dt * f / s.landing_damping;
+      if (f > 0.0) target[io] += dt * f / Dl;
     }
   }
   // Early touch-down (the F/T contact of the swinging sole before the planned landing): the sole
@@ -302,6 +333,9 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
       // a touch within landing_hold_height of the planned landing is the ordinary one (the
       // force difference control takes it); above it, the sole stays there
       hold_active_ = z_ref > s.landing_hold_height;
+      // the sole stands there: the ground under it is that high (until it lifts off again)
+      if (hold_active_ && s.touch_ground_height)
+        state_.ground_height[io] = clamp(touch_height_, s.max_height);
     }
     const double hold = touch_height_ - z_ref;
     if (hold_active_ && hold > target[io]) {
@@ -310,6 +344,10 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     }
   } else if (ds || !ce.contact[io]) {
     holding_ = false;
+  }
+  if (kind == PhaseInfo::Kind::Single && ref.phase.step != swing_step_) {
+    swing_step_ = ref.phase.step;  // a swing starts: the ground under its landing is not known
+    state_.ground_height[index(other(ref.support))] = 0.0;
   }
   const double step = s.max_height_rate * dt;
   for (int i = 0; i < 2; ++i) {

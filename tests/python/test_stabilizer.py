@@ -89,6 +89,33 @@ def test_each_stage_switched_off_shows_in_the_metric(short_runs, stage):
     assert short_runs[stage].report["closed_loop"]["stabilizer"][stage] is False
 
 
+def test_the_admittance_gains_follow_the_measured_compliance(short):
+    # Servos 3x softer (the robustness variant): the stance leg sags 3x more per newton, the
+    # stabilizer measures it and scales D, D_z, D_l down (docs/stabilizer.md), which tracks the
+    # ZMP better than the gains of the stiff servos.
+    from dataclasses import replace
+    from legmotion.simulate import SimulationSettings
+
+    sim = SimulationSettings()
+    sim = replace(sim, kp=sim.kp / 3.0, kd=sim.kd / 3.0)
+    runs = {}
+    for scaling in (True, False):
+        st = ClosedLoopSettings(simulation=sim)
+        st.stabilizer = {"compliance_scaling": scaling}
+        runs[scaling] = run_closed_loop(short, None, controller="stabilizer", settings=st)
+    cl = runs[True].report["closed_loop"]
+    assert cl["stabilizer_compliance"] == pytest.approx(3 * 2.0e-7, rel=0.25)
+    assert cl["stabilizer_gain_scale"] == pytest.approx(1 / 3, rel=0.25)
+    assert runs[False].report["closed_loop"]["stabilizer_gain_scale"] == 1.0
+    assert runs[True].report["simulation"]["stayed_up"]
+    assert _rms(runs[True]) < _rms(runs[False]) - 2e-3, (_rms(runs[True]), _rms(runs[False]))
+
+
+def test_nominal_servos_keep_the_reference_gains(short_runs):
+    # The reference compliance is the stiff servos' own: the gains stay within 10 % of the table.
+    assert short_runs["full"].report["closed_loop"]["stabilizer_gain_scale"] == pytest.approx(1.0, abs=0.1)
+
+
 def test_unknown_stabilizer_setting_is_refused(short):
     with pytest.raises(ValueError, match="stabilizer.no_such_gain"):
         _run(short, no_such_gain=1.0)

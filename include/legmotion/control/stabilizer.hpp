@@ -71,6 +71,9 @@ struct StabilizerSettings {
   // ---- (3) distribution and (4) foot damping
   bool distribution = true;       ///< off: in double support both feet aim at p_d, f_i* = F / 2
   bool foot_damping = true;
+  /// Foot damping also on a foot the F/T sensor sees in contact before its planned landing
+  /// (an early touch-down), not only on the feet the plan puts on the ground.
+  bool contact_damping = false;
   double cop_damping = 3000.0;    ///< D [N m s/rad] (docs/stabilizer.md: scaled to the ankle and contact stiffness)
   double tilt_time_constant = 1.0;  ///< T [s]
   double max_tilt = 0.05;         ///< [rad]
@@ -79,6 +82,10 @@ struct StabilizerSettings {
   bool force_difference = true;
   double force_damping = 6.0e4;   ///< D_z [N s/m] on the height difference
   double height_time_constant = 1.0;  ///< T_z [s]
+  /// An early touch-down that holds (landing_hold) also sets the height of the ground under that
+  /// sole, to which its h_i returns (instead of 0) until it lifts off again: a sole standing on a
+  /// bump keeps its height, and the other sole lands relative to it.
+  bool touch_ground_height = false;
   bool landing_admittance = true;
   double landing_damping = 4.0e4;     ///< D_l [N s/m]
   double landing_dead_band = 5.0;     ///< f_dead [N] (10 x the F/T noise)
@@ -99,6 +106,18 @@ struct StabilizerSettings {
   /// ordinary touch-down comes 0.2-0.6 mm early, docs/stabilizer.md)
   double landing_hold_height = 0.002;
   double sag_time_constant = 0.1;  ///< [s]
+  /// The admittance gains D, D_z, D_l are those of a robot whose stance leg yields
+  /// reference_compliance under its load (the sag the encoders see per newton of stance force).
+  /// A leg measurably softer (softer servos) closes the same loops slower (bandwidth K/D): the
+  /// gains are scaled by reference_compliance / the compliance measured in single support
+  /// (low-passed over compliance_time_constant), clamped to [min_gain_scale, max_gain_scale].
+  bool compliance_scaling = true;
+  /// [m/N] hrp2like in this simulation (kp 1e5 N m/rad): 0.20 mm of waist sag over the stance sole per kN, measured
+  /// (docs/stabilizer.md)
+  double reference_compliance = 2.0e-7;
+  double compliance_time_constant = 0.3;  ///< [s]
+  double min_gain_scale = 0.2;
+  double max_gain_scale = 1.5;
   double air_time_constant = 0.05;  ///< T_air [s]: a foot in the air returns to the reference
   void validate() const;
 };
@@ -116,6 +135,10 @@ struct StabilizerState {
   Eigen::Vector2d tilt[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  ///< theta_i (roll, pitch) [rad]
   double height[2] = {0.0, 0.0};  ///< h_i [m]
   double sag = 0.0;               ///< the stance leg's sag (encoders) [m]
+  /// the height of the ground under each sole [m], from an early touch-down (0 otherwise)
+  double ground_height[2] = {0.0, 0.0};
+  double compliance = 0.0;        ///< the stance leg's sag per newton, measured [m/N]
+  double gain_scale = 1.0;        ///< the admittance gains' scale (compliance_scaling)
   Side support = Side::Left;      ///< of the commanded cycle
   bool double_support = true;
 };
@@ -144,6 +167,7 @@ class Stabilizer final : public Controller {
   Side prev_support_ = Side::Left;
   bool holding_ = false, hold_active_ = false;
   double touch_height_ = 0.0;
+  int swing_step_ = -1;
   double kin_meas_swing_z_ = 0.0, kin_cmd_swing_z_ = 0.0;
   Eigen::Vector2d error_rate_ = Eigen::Vector2d::Zero();
 };

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,9 @@ namespace pin = pinocchio;
 
 struct WholeBodyModel::Impl {
   pin::Model model;
-  mutable pin::Data data;
+  // Constructed in place from the final model (emplace): a pin::Data copy-assigned from a temporary
+  // reads its Cholesky members' uninitialised status flags (UBSan: invalid bool load).
+  mutable std::optional<pin::Data> data;
   pin::FrameIndex sole_frame[2];
   std::vector<pin::FrameIndex> sphere_frame;  // the frame of each sphere's link
   std::vector<Eigen::Vector3d> sphere_center;  // in that frame
@@ -42,7 +45,7 @@ struct WholeBodyModel::Impl {
   }
   void update_frame(pin::FrameIndex f) const {
     const pin::Frame& fr = model.frames[f];
-    data.oMf[f] = data.oMi[fr.parentJoint] * fr.placement;
+    data->oMf[f] = data->oMi[fr.parentJoint] * fr.placement;
   }
 };
 
@@ -120,7 +123,7 @@ WholeBodyModel::WholeBodyModel(const RobotConfig& config) : impl_(new Impl) {
     I.sphere_center.push_back(c.center);
   }
   n_spheres_ = static_cast<int>(config.collision_spheres.size());
-  I.data = pin::Data(m);
+  I.data.emplace(m);
   I.qa = pin::neutral(m);
   I.qb = I.qa;
   I.dv.setZero(m.nv);
@@ -137,16 +140,16 @@ WholeBodyModel& WholeBodyModel::operator=(WholeBodyModel&&) noexcept = default;
 void WholeBodyModel::frames(const Eigen::Isometry3d& waist, const Vector12& q, WholeBodyFrames& out) const {
   const Impl& I = *impl_;
   I.set_q(waist, q, I.qa);
-  pin::forwardKinematics(I.model, I.data, I.qa);
+  pin::forwardKinematics(I.model, *I.data, I.qa);
   for (int s = 0; s < 2; ++s) {
     I.update_frame(I.sole_frame[s]);
-    const pin::SE3& M = I.data.oMf[I.sole_frame[s]];
+    const pin::SE3& M = I.data->oMf[I.sole_frame[s]];
     out.sole[s].linear() = M.rotation();
     out.sole[s].translation() = M.translation();
   }
   for (std::size_t i = 0; i < I.sphere_frame.size(); ++i) {
     I.update_frame(I.sphere_frame[i]);
-    out.sphere_centers.col(static_cast<Eigen::Index>(i)).noalias() = I.data.oMf[I.sphere_frame[i]].act(I.sphere_center[i]);
+    out.sphere_centers.col(static_cast<Eigen::Index>(i)).noalias() = I.data->oMf[I.sphere_frame[i]].act(I.sphere_center[i]);
   }
 }
 
@@ -168,18 +171,18 @@ CentroidalMomentum WholeBodyModel::centroidal_momentum(const Eigen::Isometry3d& 
   I.set_q(waist, q, I.qa);
   I.v.head<6>() = v.head<6>();
   for (int k = 0; k < kLegDofs; ++k) I.v[I.idx_v[k]] = v[6 + k];
-  pin::computeCentroidalMomentum(I.model, I.data, I.qa, I.v);
+  pin::computeCentroidalMomentum(I.model, *I.data, I.qa, I.v);
   CentroidalMomentum out;
-  out.com = I.data.com[0];
-  out.linear = I.data.hg.linear();
-  out.angular = I.data.hg.angular();
+  out.com = I.data->com[0];
+  out.linear = I.data->hg.linear();
+  out.angular = I.data->hg.angular();
   return out;
 }
 
 Eigen::Vector3d WholeBodyModel::com(const Eigen::Isometry3d& waist, const Vector12& q) const {
   const Impl& I = *impl_;
   I.set_q(waist, q, I.qa);
-  return pin::centerOfMass(I.model, I.data, I.qa, false);
+  return pin::centerOfMass(I.model, *I.data, I.qa, false);
 }
 
 }  // namespace legmotion

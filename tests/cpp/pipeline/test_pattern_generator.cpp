@@ -113,8 +113,9 @@ TEST(PatternGenerator, CycleDoesNotAllocate) {
 TEST(PatternGenerator, CounterSeesAllocations) {
   // The counter itself must be able to fail the test above.
   testing::ScopedAllocationCount counting;
-  std::vector<double>* v = new std::vector<double>(100);
-  void* p = std::malloc(64);
+  // volatile: the compiler may drop an unused new/delete or malloc/free pair (it did at -O1 under ASan).
+  std::vector<double>* volatile v = new std::vector<double>(100);
+  void* volatile p = std::malloc(64);
   const testing::AllocationCount c = counting.stop();
   std::free(p);
   delete v;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "legmotion/input_bounds.hpp"
+
 namespace legmotion {
 
 namespace {
@@ -14,20 +16,45 @@ void require_positive(double v, const std::string& field) {
   require_finite(v, field);
   if (v <= 0.0) throw InvalidArgument(field, "must be positive");
 }
+// The scenario's bounds (input_bounds.hpp): |x|, |y| <= 1e4 m, |yaw| <= 2 pi (360 deg).
+bool pose_in_bounds(const Pose2& p) {
+  return std::abs(p.x) <= bounds::kMaxCoordinate && std::abs(p.y) <= bounds::kMaxCoordinate &&
+         std::abs(p.yaw) <= bounds::kMaxYaw * (1.0 + 1e-12);  // NaN fails every comparison
+}
+// field: the prefix of the pose's keys ("footsteps[3]." for footsteps[3].x).
 void require_pose(const Pose2& p, const std::string& field) {
-  require_finite(p.x, field + ".x");
-  require_finite(p.y, field + ".y");
-  require_finite(p.yaw, field + ".yaw");
+  require_finite(p.x, field + "x");
+  require_finite(p.y, field + "y");
+  require_finite(p.yaw, field + "yaw");
+  if (!(std::abs(p.x) <= bounds::kMaxCoordinate)) throw InvalidArgument(field + "x", "must be within +-1e4 m");
+  if (!(std::abs(p.y) <= bounds::kMaxCoordinate)) throw InvalidArgument(field + "y", "must be within +-1e4 m");
+  if (!pose_in_bounds(p)) throw InvalidArgument(field + "yaw", "must be within +-2 pi rad (360 deg)");
+}
+// Durations: positive (the plan rounds them to whole periods) and at most the scenario's 60 s.
+void require_duration(double v, const std::string& field, double max = bounds::kMaxPhase) {
+  require_positive(v, field);
+  if (v > max) throw InvalidArgument(field, "must be at most " + std::to_string(static_cast<int>(max)) + " s");
+}
+// step_field, pose_field: the prefixes of the footstep's and of its pose's keys.
+void check_footstep(const Footstep& step, const std::string& step_field, const std::string& pose_field) {
+  require_pose(step.pose, pose_field);
+  require_duration(step.single_support, step_field + "single_support", bounds::kMaxSingleSupport);
+  require_duration(step.double_support, step_field + "double_support");
+  require_finite(step.step_height, step_field + "step_height");
+  if (step.step_height < 0.0 || step.step_height > bounds::kMaxStepHeight)
+    throw InvalidArgument(step_field + "step_height", "must be between 0 and 0.3 m");
 }
 }  // namespace
+
+void Footstep::validate() const { check_footstep(*this, "", "pose."); }
 
 FootstepPlan::FootstepPlan(const Pose2& start_left, const Pose2& start_right,
                            double initial_double_support, double final_double_support,
                            double control_period) {
-  require_pose(start_left, "start.left");
-  require_pose(start_right, "start.right");
-  require_positive(initial_double_support, "initial_double_support");
-  require_positive(final_double_support, "final_double_support");
+  require_pose(start_left, "start.left.");
+  require_pose(start_right, "start.right.");
+  require_duration(initial_double_support, "initial_double_support");
+  require_duration(final_double_support, "final_double_support");
   require_finite(control_period, "control_period");
   if (control_period < 0.0) throw InvalidArgument("control_period", "must be >= 0 (0: durations not rounded)");
   dt_ = control_period;
@@ -54,11 +81,7 @@ RoundedDuration FootstepPlan::round(double requested) const {
 
 void FootstepPlan::push_back(const Footstep& step) {
   const std::string f = "footsteps[" + std::to_string(steps_.size()) + "]";
-  require_pose(step.pose, f);
-  require_positive(step.single_support, f + ".single_support");
-  require_positive(step.double_support, f + ".double_support");
-  require_finite(step.step_height, f + ".step_height");
-  if (step.step_height < 0.0) throw InvalidArgument(f + ".step_height", "must be non-negative");
+  check_footstep(step, f + ".", f + ".");
   StepTiming timing;
   timing.single_support = round(step.single_support);
   timing.double_support = round(step.double_support);
@@ -77,22 +100,22 @@ void FootstepPlan::push_back(const Footstep& step) {
 
 void FootstepPlan::set_landing(std::size_t i, const Pose2& pose) {
   // Called every cycle by the landing modification: no string is built unless it fails.
-  if (i >= steps_.size() || !std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw)) {
+  if (i >= steps_.size() || !pose_in_bounds(pose)) {
     const std::string f = "footsteps[" + std::to_string(i) + "]";
     if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
-    require_pose(pose, f);
+    require_pose(pose, f + ".");
   }
   steps_[i].pose = pose;
 }
 
 void FootstepPlan::set_timing(std::size_t i, double single_support, double double_support) {
   // May run every cycle (a stepper re-timing its step): no string is built unless it fails.
-  if (i >= steps_.size() || !(std::isfinite(single_support) && single_support > 0.0) ||
-      !(std::isfinite(double_support) && double_support > 0.0)) {
+  if (i >= steps_.size() || !(single_support > 0.0 && single_support <= bounds::kMaxSingleSupport) ||
+      !(double_support > 0.0 && double_support <= bounds::kMaxPhase)) {
     const std::string f = "footsteps[" + std::to_string(i) + "]";
     if (i >= steps_.size()) throw InvalidArgument(f, "no such footstep");
-    require_positive(single_support, f + ".single_support");
-    require_positive(double_support, f + ".double_support");
+    require_duration(single_support, f + ".single_support", bounds::kMaxSingleSupport);
+    require_duration(double_support, f + ".double_support");
   }
   StepTiming timing;
   timing.single_support = round(single_support);

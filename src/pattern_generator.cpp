@@ -3,12 +3,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
 #include "legmotion/cog/cog_generator.hpp"
 #include "legmotion/generator_cycle.hpp"
 #include "legmotion/geometry/convex_polygon.hpp"
+#include "legmotion/input_bounds.hpp"
 #include "legmotion/landing/landing_modifier.hpp"
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/model/robot_models.hpp"
@@ -49,16 +51,25 @@ void GeneratorSettings::validate() const {
   auto positive = [](double v, const char* f) {
     if (!std::isfinite(v) || v <= 0.0) throw InvalidArgument(f, "must be a positive finite number");
   };
-  positive(control_period, "control_period");
-  positive(safety_distance, "safety_distance");
-  positive(interaction_distance, "interaction_distance");
-  positive(damping, "damping");
+  // The scenario keys' bounds (input_bounds.hpp, docs/scenario-format.md): the API refuses what
+  // the scenario loader refuses. A control period below 1 ms leaves the preview control's Riccati
+  // iteration unconverged; a huge margin overflows the grown sole outline and the overlap
+  // removal would silently do nothing (issue 11 items 2 and 5).
+  if (!(control_period >= bounds::kMinControlPeriod && control_period <= bounds::kMaxControlPeriod)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%.6g", control_period);
+    throw InvalidArgument("control_period", std::string("must be between 0.001 and 0.05 s, got ") + got + " s");
+  }
+  auto at_most = [](double v, double high, const char* f, const char* range) {
+    if (!std::isfinite(v) || v <= 0.0 || v > high) throw InvalidArgument(f, std::string("must be in ") + range);
+  };
+  at_most(safety_distance, bounds::kMaxSafetyDistance, "safety_distance", "(0, 0.5] m");
+  at_most(interaction_distance, bounds::kMaxInteractionDistance, "interaction_distance", "(0, 2] m");
+  at_most(damping, bounds::kMaxDamping, "damping", "(0, 100] m/s");
   positive(landing_tolerance, "landing_tolerance");
-  // Bounded like the scenario key (docs/scenario-format.md): a huge margin overflows the grown
-  // sole outline and the overlap removal would silently do nothing (issue 11 item 5).
-  if (!std::isfinite(foot_margin) || foot_margin < 0.0 || foot_margin > 0.5)
+  if (!std::isfinite(foot_margin) || foot_margin < 0.0 || foot_margin > bounds::kMaxFootMargin)
     throw InvalidArgument("foot_margin", "must be between 0 and 0.5 m");
-  if (!std::isfinite(com_feedback) || com_feedback < 0.0 || com_feedback > 2.0)
+  if (!std::isfinite(com_feedback) || com_feedback < 0.0 || com_feedback > bounds::kMaxComFeedback)
     throw InvalidArgument("com_feedback", "must be between 0 and 2");
   if (!std::isfinite(reach_speed_limit) || reach_speed_limit <= 0.0)
     throw InvalidArgument("reach_speed_limit", "must be positive");
@@ -370,8 +381,11 @@ ChangeStatus PatternGenerator::change_timing(std::size_t i, double single_suppor
     throw InvalidArgument("footsteps[" + std::to_string(i) + "].single_support", "must be a positive finite number");
   if (!(std::isfinite(double_support) && double_support > 0.0))
     throw InvalidArgument("footsteps[" + std::to_string(i) + "].double_support", "must be a positive finite number");
-  if (single_support > 3600.0 || double_support > 3600.0)
-    throw InvalidArgument("footsteps[" + std::to_string(i) + "]", "durations of at most one hour");
+  // The plan's bounds (input_bounds.hpp), checked before the swing is re-timed.
+  if (single_support > bounds::kMaxSingleSupport)
+    throw InvalidArgument("footsteps[" + std::to_string(i) + "].single_support", "must be at most 60 s");
+  if (double_support > bounds::kMaxPhase)
+    throw InvalidArgument("footsteps[" + std::to_string(i) + "].double_support", "must be at most 60 s");
   if (static_cast<int>(i) < I.st.landed) return ChangeStatus::AlreadyLanded;
   const bool is_swinging = static_cast<int>(i) == I.st.swinging;
   if (is_swinging) {

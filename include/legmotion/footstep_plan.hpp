@@ -26,6 +26,10 @@ struct Footstep {
   double single_support = 0.7;  ///< [s]
   double double_support = 0.1;  ///< [s] after the landing
   double step_height = 0.07;    ///< [m]
+  /// Throws InvalidArgument naming the field (pose.x, single_support, ...) unless the pose is
+  /// within the scenario's bounds (|x|, |y| <= 1e4 m, |yaw| <= 2 pi; input_bounds.hpp), both
+  /// durations in (0, 60] s and the height in [0, 0.3] m. FootstepPlan::push_back checks the same.
+  void validate() const;
 };
 
 /// A duration as requested and as used (rounded to whole control periods).

@@ -411,7 +411,11 @@ class RunRecorder:
             q = np.stack([cols[f"q_{j}"] for j in self.joint_names], axis=1)
             pair = mb.sphere_pair_distances(mb.configurations(waist, q), self.info["collision_spheres"],
                                             self.info["collision_pairs"])
-            paths, errors = figs.write_figures(self._folder.path, cols, report, footprints,
+            # The figures read the robot's URDF (knee and foot spheres by joint role) before the
+            # folder is moved to out_dir: point them at the copy being written.
+            drawn = dict(report, robot=dict(report.get("robot") or {},
+                                            urdf=os.path.join(self._folder.path, ROBOT_URDF_FILE)))
+            paths, errors = figs.write_figures(self._folder.path, cols, drawn, footprints,
                                                pair_distances=pair, velocity_limits=mb.velocity_limits)
         except Exception as e:  # noqa: BLE001 - the figures never cost the run
             return [f"figures: {type(e).__name__}: {e}"]

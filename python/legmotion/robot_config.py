@@ -42,6 +42,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from legmotion import _core
+from legmotion._core import bounds as _bounds
 
 __all__ = ["RobotConfigError", "load_robot_config", "bundled_robots", "models_dir", "write_robot_urdf",
            "robot_urdf_text", "resolve_mesh_uri", "urdf_with_resolved_meshes", "LEG_ROLES",
@@ -309,12 +310,14 @@ def _num(v, field):
 
 # Bounds of a robot config's numbers (docs/robot-config.md): far beyond any biped, and they keep
 # every distance the generator computes finite; a value beyond them is refused naming its key.
-MAX_LINK_OFFSET = 2.0      # [m] sphere centres and sole offsets in their link frame
-MAX_RADIUS = 1.0           # [m] collision sphere radius
-MAX_SOLE_EXTENT = 1.0      # [m] sole polygon vertices and ZMP points from the sole frame
-MIN_SOLE_AREA = 1e-4       # [m^2] (1 cm^2): a smaller sole cannot carry a robot
-MAX_JOINT_ANGLE = 2 * math.pi  # [rad] joint limits, half-sitting, locked values
-MAX_JOINT_SPEED = 100.0    # [rad/s] joint velocity limits
+# The numbers are the C++ core's (include/legmotion/input_bounds.hpp), which RobotConfig.validate()
+# applies as well.
+MAX_LINK_OFFSET = _bounds.MAX_LINK_OFFSET  # [m] sphere centres and sole offsets in their link frame
+MAX_RADIUS = _bounds.MAX_RADIUS            # [m] collision sphere radius
+MAX_SOLE_EXTENT = _bounds.MAX_SOLE_EXTENT  # [m] sole polygon vertices and ZMP points from the sole frame
+MIN_SOLE_AREA = _bounds.MIN_SOLE_AREA      # [m^2] (1 cm^2): a smaller sole cannot carry a robot
+MAX_JOINT_ANGLE = _bounds.MAX_JOINT_ANGLE  # [rad] joint limits, half-sitting, locked values
+MAX_JOINT_SPEED = _bounds.MAX_JOINT_SPEED  # [rad/s] joint velocity limits
 
 
 def _bounded(v, field, limit, unit):

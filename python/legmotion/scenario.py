@@ -23,6 +23,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Tuple
 
+from legmotion._core import bounds as _bounds
 from legmotion.yaml_io import (MAX_MESSAGE_CHARS, LineMap, YamlError, cut, load_yaml, load_yaml_file,
                                one_line as _one_line)
 
@@ -42,23 +43,25 @@ SIDES = ("left", "right")
 SWING_PLANNERS = ("minkowski", "straight")
 
 # Documented bounds (docs/scenario-format.md, "Bounds"): refused up front, so that every number
-# the run computes and writes stays finite and a run's size stays bounded.
-MAX_FOOTSTEPS = 4096
-MAX_COORDINATE = 1e4  # |x|, |y| [m]
-MAX_YAW_DEG = 360.0  # |yaw_deg| [deg]
-CONTROL_PERIOD_RANGE = (0.001, 0.05)  # [s]
-SINGLE_SUPPORT_RANGE = (0.2, 60.0)  # [s]
-MAX_PHASE = 60.0  # double support, initial and final double support [s]
-STEP_HEIGHT_RANGE = (0.0, 0.3)  # [m]
-MAX_WALK = 3600.0  # end of the walk [s]
+# the run computes and writes stays finite and a run's size stays bounded. The numbers are the
+# C++ core's (include/legmotion/input_bounds.hpp, legmotion._core.bounds), which the API
+# (Footstep, FootstepPlan, GeneratorSettings) refuses as well.
+MAX_FOOTSTEPS = _bounds.MAX_FOOTSTEPS
+MAX_COORDINATE = _bounds.MAX_COORDINATE  # |x|, |y| [m]
+MAX_YAW_DEG = _bounds.MAX_YAW_DEG  # |yaw_deg| [deg]
+CONTROL_PERIOD_RANGE = _bounds.CONTROL_PERIOD_RANGE  # [s]
+SINGLE_SUPPORT_RANGE = _bounds.SINGLE_SUPPORT_RANGE  # [s]
+MAX_PHASE = _bounds.MAX_PHASE  # double support, initial and final double support [s]
+STEP_HEIGHT_RANGE = _bounds.STEP_HEIGHT_RANGE  # [m]
+MAX_WALK = _bounds.MAX_WALK  # end of the walk [s]
 MAX_NAME_CHARS = 200
 # Generator keys: (low, high) inclusive [unit of the key].
 GENERATOR_RANGES = {
-    "safety_distance": (0.0, 0.5),  # [m]
-    "interaction_distance": (0.0, 2.0),  # [m]
-    "damping": (0.0, 100.0),  # [m/s], > 0
-    "foot_margin": (0.0, 0.5),  # [m]
-    "com_feedback": (0.0, 2.0),
+    "safety_distance": (0.0, _bounds.MAX_SAFETY_DISTANCE),  # [m]
+    "interaction_distance": (0.0, _bounds.MAX_INTERACTION_DISTANCE),  # [m]
+    "damping": (0.0, _bounds.MAX_DAMPING),  # [m/s], > 0
+    "foot_margin": (0.0, _bounds.MAX_FOOT_MARGIN),  # [m]
+    "com_feedback": (0.0, _bounds.MAX_COM_FEEDBACK),
 }
 # Sums of durations are compared with event times; allow for their rounding.
 _TIME_TOLERANCE = 1e-9

@@ -7,15 +7,17 @@ namespace nb = nanobind;
 using namespace legmotion;
 using legmotion_python::keyword_fields;
 using legmotion_python::readable_repr;
+using legmotion_python::validated_keyword_fields;
 
 void expose_footstep_plan(nb::module_& m) {
   nb::class_<Footstep>(m, "Footstep")
-      .def(keyword_fields())
+      .def(validated_keyword_fields())
       .def_rw("side", &Footstep::side)
       .def_rw("pose", &Footstep::pose)
       .def_rw("single_support", &Footstep::single_support)
       .def_rw("double_support", &Footstep::double_support)
-      .def_rw("step_height", &Footstep::step_height);
+      .def_rw("step_height", &Footstep::step_height)
+      .def("validate", &Footstep::validate);
 
   nb::enum_<PhaseInfo::Kind>(m, "PhaseKind")
       .value("InitialDouble", PhaseInfo::Kind::InitialDouble)

@@ -14,10 +14,11 @@ namespace nb = nanobind;
 using namespace legmotion;
 using legmotion_python::keyword_fields;
 using legmotion_python::readable_repr;
+using legmotion_python::validated_keyword_fields;
 
 void expose_pattern_generator(nb::module_& m) {
   nb::class_<GeneratorSettings>(m, "GeneratorSettings")
-      .def(keyword_fields())
+      .def(validated_keyword_fields())
       .def_rw("control_period", &GeneratorSettings::control_period)
       .def_rw("collision_avoidance", &GeneratorSettings::collision_avoidance)
       .def_rw("joint_limits", &GeneratorSettings::joint_limits)

@@ -5,6 +5,7 @@ namespace nb = nanobind;
 
 void expose_common(nb::module_& m);
 void expose_footstep_plan(nb::module_& m);
+void expose_input_bounds(nb::module_& m);
 void expose_robot_model(nb::module_& m);
 void expose_robot_models(nb::module_& m);
 void expose_convex_polygon(nb::module_& m);
@@ -28,6 +29,7 @@ NB_MODULE(_core, m) {
   m.doc() = "legmotion C++ core";
   expose_common(m);
   expose_footstep_plan(m);
+  expose_input_bounds(m);
   expose_robot_model(m);
   expose_robot_models(m);
   expose_convex_polygon(m);

@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "legmotion/common.hpp"
+#include "legmotion/input_bounds.hpp"
 
 namespace legmotion {
 
@@ -19,6 +20,10 @@ void require_positive(double v, const char* field) {
 
 void CogSettings::validate() const {
   require_positive(control_period, "control_period");
+  // The generator's bounds (input_bounds.hpp): below 1 ms the Riccati iteration does not
+  // converge (the constructor's runtime_error), and the preview window grows without bound.
+  if (control_period < bounds::kMinControlPeriod || control_period > bounds::kMaxControlPeriod)
+    throw InvalidArgument("control_period", "must be between 0.001 and 0.05 s");
   require_positive(com_height, "com_height");
   require_positive(gravity, "gravity");
   require_positive(preview_horizon, "preview_horizon");

@@ -3,9 +3,16 @@
 #include <cmath>
 #include <set>
 
+#include "legmotion/input_bounds.hpp"
+
 namespace legmotion {
 
 namespace {
+// Every entry finite and at most `bound` in magnitude (input_bounds.hpp).
+template <typename V>
+bool within(const V& v, double bound) {
+  return v.allFinite() && (v.size() == 0 || v.cwiseAbs().maxCoeff() <= bound);
+}
 // At least 3 finite vertices, counter-clockwise, convex (every turn to the left and one turn
 // around in total: a star polygon turns twice).
 void check_sole_polygon(const std::vector<Eigen::Vector2d>& poly, const std::string& f) {
@@ -14,9 +21,12 @@ void check_sole_polygon(const std::vector<Eigen::Vector2d>& poly, const std::str
   double area2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!poly[i].allFinite()) throw InvalidArgument(f + "[" + std::to_string(i) + "]", "must be finite");
+    if (poly[i].cwiseAbs().maxCoeff() > bounds::kMaxSoleExtent)
+      throw InvalidArgument(f + "[" + std::to_string(i) + "]", "must be within 1 m of the sole frame");
     area2 += poly[i].x() * poly[(i + 1) % n].y() - poly[i].y() * poly[(i + 1) % n].x();
   }
   if (!(area2 > 0.0)) throw InvalidArgument(f, "must be counter-clockwise with a positive area");
+  if (area2 / 2.0 < bounds::kMinSoleArea) throw InvalidArgument(f, "has an area below 1 cm^2: it cannot carry a robot");
   double turning = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d a = poly[(i + 1) % n] - poly[i];
@@ -62,15 +72,15 @@ void RobotConfig::validate() const {
   for (int s = 0; s < 2; ++s) {
     const std::string f = std::string("legs.") + side_names[s] + ".sole_offset";
     const SoleOffset& o = sole_offsets[s];
-    if (!o.xyz.allFinite()) throw InvalidArgument(f + ".xyz", "must be finite");
-    if (!o.rpy.allFinite()) throw InvalidArgument(f + ".rpy", "must be finite");
+    if (!within(o.xyz, bounds::kMaxLinkOffset)) throw InvalidArgument(f + ".xyz", "must be finite and within 2 m");
+    if (!within(o.rpy, bounds::kMaxJointAngle)) throw InvalidArgument(f + ".rpy", "must be finite and within 2 pi rad");
     if (o.parent_link.empty() && (!o.xyz.isZero(0.0) || !o.rpy.isZero(0.0)))
       throw InvalidArgument(f + ".parent", "is empty but an offset is given");
   }
   if (zmp_point == ZmpPoint::Custom) {
     for (int s = 0; s < 2; ++s) {
       const std::string f = std::string("zmp_point.") + side_names[s];
-      if (!zmp_points[s].allFinite()) throw InvalidArgument(f, "must be finite");
+      if (!within(zmp_points[s], bounds::kMaxSoleExtent)) throw InvalidArgument(f, "must be finite and within 1 m");
       const auto& poly = sole_polygon_of(static_cast<Side>(s));
       for (std::size_t i = 0; i < poly.size(); ++i) {
         const Eigen::Vector2d e = poly[(i + 1) % poly.size()] - poly[i];
@@ -86,12 +96,12 @@ void RobotConfig::validate() const {
     const std::string f = "joint_limits." + kv.first;
     const JointLimitOverride& l = kv.second;
     if (!seen.count(kv.first)) throw InvalidArgument(f, "is not a leg joint (only leg joint limits are used)");
-    if (std::isinf(l.lower)) throw InvalidArgument(f + ".lower", "must be finite");
-    if (std::isinf(l.upper)) throw InvalidArgument(f + ".upper", "must be finite");
+    if (std::abs(l.lower) > bounds::kMaxJointAngle) throw InvalidArgument(f + ".lower", "must be finite and within 2 pi rad");
+    if (std::abs(l.upper) > bounds::kMaxJointAngle) throw InvalidArgument(f + ".upper", "must be finite and within 2 pi rad");
     if (!std::isnan(l.lower) && !std::isnan(l.upper) && l.lower >= l.upper)
       throw InvalidArgument(f, "lower must be below upper");
-    if (!std::isnan(l.velocity) && (!std::isfinite(l.velocity) || l.velocity <= 0.0))
-      throw InvalidArgument(f + ".velocity", "must be a positive finite number");
+    if (!std::isnan(l.velocity) && !(l.velocity > 0.0 && l.velocity <= bounds::kMaxJointSpeed))
+      throw InvalidArgument(f + ".velocity", "must be positive and at most 100 rad/s");
     if (std::isnan(l.lower) && std::isnan(l.upper) && std::isnan(l.velocity))
       throw InvalidArgument(f, "overrides nothing (give lower, upper or velocity)");
   }
@@ -105,8 +115,9 @@ void RobotConfig::validate() const {
     if (c.name.empty()) throw InvalidArgument(f + ".name", "is empty");
     if (!spheres.insert(c.name).second) throw InvalidArgument(f + ".name", "'" + c.name + "' is used twice");
     if (c.link.empty()) throw InvalidArgument(f + ".link", "is empty");
-    if (!c.center.allFinite()) throw InvalidArgument(f + ".center", "must be finite");
-    if (!std::isfinite(c.radius) || c.radius <= 0.0) throw InvalidArgument(f + ".radius", "must be positive");
+    if (!within(c.center, bounds::kMaxLinkOffset)) throw InvalidArgument(f + ".center", "must be finite and within 2 m");
+    if (!(c.radius > 0.0 && c.radius <= bounds::kMaxRadius))
+      throw InvalidArgument(f + ".radius", "must be positive and at most 1 m");
   }
   for (std::size_t i = 0; i < collision_pairs.size(); ++i) {
     const std::string f = "collision_pairs[" + std::to_string(i) + "]";
@@ -118,9 +129,10 @@ void RobotConfig::validate() const {
       throw InvalidArgument(f, "pairs a sphere with itself");
   }
   if (half_sitting.size() != 12) throw InvalidArgument("half_sitting_deg", "needs a value for each of the 12 leg joints");
-  if (!half_sitting.allFinite()) throw InvalidArgument("half_sitting_deg", "must be finite");
+  if (!within(half_sitting, bounds::kMaxJointAngle)) throw InvalidArgument("half_sitting_deg", "must be finite and within 360 deg");
   for (const auto& kv : locked_joints) {
-    if (!std::isfinite(kv.second)) throw InvalidArgument("locked_joints." + kv.first, "must be finite");
+    if (!(std::abs(kv.second) <= bounds::kMaxJointAngle))
+      throw InvalidArgument("locked_joints." + kv.first, "must be finite and within 2 pi rad");
     if (seen.count(kv.first)) throw InvalidArgument("locked_joints." + kv.first, "is a leg joint: a leg joint cannot be locked");
   }
 }

@@ -60,8 +60,21 @@ def short_run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("run")
     (folder / "short.yaml").write_text(SHORT)
     out = folder / "out"
-    result = run_scenario(str(folder / "short.yaml"), str(out), progress=False)
+    from legmotion import figures
+
+    real = figures.write_figures
+
+    def spy(folder, cols, report, *args, **kwargs):  # what the figures were given to read
+        _DRAWN.append((os.path.isfile(report["robot"]["urdf"]), figures._sphere_groups(report)))
+        return real(folder, cols, report, *args, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(figures, "write_figures", spy)
+        result = run_scenario(str(folder / "short.yaml"), str(out), progress=False)
     return result, out, folder / "short.yaml"
+
+
+_DRAWN = []  # short_run's figures: (robot.urdf found, sphere groups by role)
 
 
 def read_csv(path):
@@ -174,6 +187,16 @@ def test_figures_can_be_redrawn_from_the_files(short_run, tmp_path):
     assert not errors and sorted(os.listdir(copy / "figures")) == sorted(FIGURE_NAMES)
     run = read_run(str(copy))
     assert run.rows == len(read_csv(out / "trajectory.csv")[1]) and run.pose("waist").shape[1] == 7
+
+
+def test_the_figures_read_the_robot_of_the_run_being_written(short_run):
+    """The figures group the spheres by joint role from the run's robot.urdf, drawn before the
+    folder is moved to --out: they read the copy being written (they used to read --out's, absent
+    or left by an earlier run: no groups, and urdfdom's error on stderr of a successful run)."""
+    result, out, _ = short_run
+    [(urdf_found, (knee_pairs, foot_pairs))] = _DRAWN
+    assert urdf_found and knee_pairs and foot_pairs
+    assert result.report["robot"]["urdf"] == str(out / "robot.urdf")
 
 
 def test_a_walk_that_cannot_complete_still_writes_every_file(tmp_path):

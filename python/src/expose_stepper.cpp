@@ -22,8 +22,11 @@ void expose_stepper(nb::module_& m) {
       .def_rw("max_backward", &StepperSettings::max_backward)
       .def_rw("max_outward", &StepperSettings::max_outward)
       .def_rw("adapt_timing", &StepperSettings::adapt_timing)
+      .def_rw("min_single_support", &StepperSettings::min_single_support)
+      .def_rw("retime_rate", &StepperSettings::retime_rate)
       .def_rw("dead_band", &StepperSettings::dead_band)
       .def_rw("cop_margin", &StepperSettings::cop_margin)
+      .def_rw("max_error_rate", &StepperSettings::max_error_rate)
       .def_rw("max_landing_speed", &StepperSettings::max_landing_speed)
       .def_rw("shift_later_steps", &StepperSettings::shift_later_steps)
       .def(keyword_fields())
@@ -42,6 +45,7 @@ void expose_stepper(nb::module_& m) {
       .def_ro("moved_out_of_region", &StepperDecision::moved_out_of_region)
       .def_ro("landing_status", &StepperDecision::landing_status)
       .def_ro("sent", &StepperDecision::sent)
+      .def_ro("timing_calls", &StepperDecision::timing_calls)
       .def_ro("frozen", &StepperDecision::frozen)
       .def(readable_repr());
 

@@ -21,6 +21,8 @@ void expose_stepping_controller(nb::module_& m) {
       .def_ro("max_stepper_us", &SteppingStats::max_stepper_us)
       .def_ro("total_stepper_us", &SteppingStats::total_stepper_us)
       .def_ro("cycles", &SteppingStats::cycles)
+      .def_ro("cycles_over_100us", &SteppingStats::cycles_over_100us)
+      .def_ro("timing_changes", &SteppingStats::timing_changes)
       .def_ro("max_predicted_error", &SteppingStats::max_predicted_error)
       .def(legmotion_python::readable_repr());
 

@@ -47,6 +47,9 @@ void StepperSettings::validate() const {
   if (max_outward <= min_lateral) throw InvalidArgument("max_outward", "must exceed min_lateral");
   nonneg(dead_band, "dead_band");
   nonneg(cop_margin, "cop_margin");
+  positive(max_error_rate, "max_error_rate");
+  nonneg(min_single_support, "min_single_support");
+  positive(retime_rate, "retime_rate");
   positive(max_landing_speed, "max_landing_speed");
 }
 
@@ -100,14 +103,22 @@ Eigen::Vector2d Stepper::beyond_cop_room(Side swing_side, const Pose2& stance, c
 const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   StepperDecision& d = decision_;
   d.retimed = d.clamped = d.moved_out_of_region = d.sent = d.frozen = false;
+  d.timing_calls = 0;
   const FootstepPlan& plan = gen_.plan();
   // u_nom of footsteps added since the last cycle: as requested, before the stepper moves them.
   for (; known_ < plan.size() && known_ < nominal_.size(); ++known_) nominal_[known_] = gen_.footprints()[known_].given;
 
   const CycleOutput& out = gen_.output();
   const double t = gen_.time();
+  // The error as the stepper uses it: at most max_error_rate dt from the last cycle's (a re-timed
+  // or moved plan makes the reference's velocity, and so e, jump for a cycle).
+  if (dcm_error.allFinite()) {
+    const double lim = settings_.max_error_rate * dt_;
+    const Eigen::Vector2d de = dcm_error - error_;
+    error_ += de.norm() > lim ? Eigen::Vector2d(de * (lim / de.norm())) : de;
+  }
   const PhaseInfo ph = plan.phase_at(t + 0.5 * dt_);
-  if (!ph.single() || !dcm_error.allFinite() || gen_.finished() ||
+  if (!ph.single() || !error_.allFinite() || gen_.finished() ||
       static_cast<std::size_t>(ph.step) >= known_) {
     d.active = false;
     return d;
@@ -126,17 +137,17 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   double T = plan.landing_time(i) - t;
   // Inside the freeze window the generator follows no change (it would report Frozen): the last
   // landing sent stands, and nothing is sent (the next swing starts from the error then).
-  if (T <= gen_.settings().freeze_window_ratio * st.single_support + 0.5 * dt_) {
+  if (T <= gen_.settings().freeze_window_ratio * st.single_support + 1.5 * dt_) {
     d.frozen = true;
     d.remaining = T;
-    d.predicted_error = beyond_cop_room(swing, stance, out.zmp_ref, dcm_error) * std::exp(omega_ * T);
+    d.predicted_error = beyond_cop_room(swing, stance, out.zmp_ref, error_) * std::exp(omega_ * T);
     return d;
   }
 
   // (1)-(2) with the CoP held at the edge of the stance sole (the stabilizer's DCM feedback has
   // this much room): only the part of e beyond that room diverges, e(T) - room = (e - room)
   // exp(omega T) per axis of the stance frame; inside the room the stabilizer captures alone.
-  const Eigen::Vector2d e_room = beyond_cop_room(swing, stance, out.zmp_ref, dcm_error);
+  const Eigen::Vector2d e_room = beyond_cop_room(swing, stance, out.zmp_ref, error_);
   double growth = std::exp(omega_ * T);
   d.predicted_error = e_room * growth;
   Eigen::Vector2d u(d.nominal.x, d.nominal.y);
@@ -148,20 +159,29 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
       const Eigen::Vector2d base(d.nominal.x, d.nominal.y);
       double lo = 1.0, hi = growth;  // scale exp(omega T'), T' in [0, T]
       Eigen::Vector2d probe = base + e_room * lo;
-      if (!clamp_to_bounds(swing, stance, probe)) {
+      // Out of bounds even for T' = 0 (the nominal landing itself, or an error beyond every
+      // bound): no shorter swing brings it in, the timing stays and u is clamped.
+      const bool reachable = !clamp_to_bounds(swing, stance, probe);
+      if (reachable) {
         for (int it = 0; it < 40; ++it) {
           const double mid = 0.5 * (lo + hi);
           probe = base + e_room * mid;
           if (clamp_to_bounds(swing, stance, probe)) hi = mid; else lo = mid;
         }
       }
-      const double T_want = std::log(lo) / omega_;
-      if (T_want < T - dt_) {
+      // Bounds of the timing (Khadiv et al.'s T_min): the whole single support at least
+      // min_single_support, and the time to go shrinks at most retime_rate dt per cycle beyond
+      // the cycle's own dt (a step change of the plan makes the reference DCM jump).
+      const double elapsed = t - plan.step_start(i);
+      const double T_floor = std::max({settings_.min_single_support - elapsed, T - settings_.retime_rate * dt_, dt_});
+      const double T_want = std::max(reachable ? std::log(lo) / omega_ : T, T_floor);
+      if (T_want < T - 0.5 * dt_) {
         // The generator refuses below its freeze window + min_remaining_swing: try shorter first,
         // then longer, by periods, until it accepts (or the current time to go is reached).
-        for (double Tc = std::max(T_want, dt_); Tc < T - 0.5 * dt_; Tc += dt_) {
+        for (double Tc = T_want; Tc < T - 0.5 * dt_; Tc += dt_) {
           // change_timing on step i (change_remaining_swing refuses before the swing's first cycle)
           const ChangeStatus r = gen_.change_timing(i, t - plan.step_start(i) + Tc, plan[i].double_support);
+          ++d.timing_calls;
           if (r == ChangeStatus::Applied) {
             d.retimed = true;
             T = plan.landing_time(i) - t;
@@ -222,6 +242,11 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   d.landing = landing;
   d.remaining = T;
   d.crossing = F.local(next).y() < 0.0;
+  // A re-timing in this cycle may have moved the freeze window onto the present: nothing sent.
+  if (d.retimed && T <= gen_.settings().freeze_window_ratio * plan[i].single_support + 1.5 * dt_) {
+    d.frozen = true;
+    return d;
+  }
   if (move.squaredNorm() > 0.0) {
     const ChangeStatus r = gen_.change_footstep(i, landing);
     d.sent = true;

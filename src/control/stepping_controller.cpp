@@ -22,6 +22,8 @@ void SteppingController::compute(const ControllerInput& in, GeneratorCorrections
   s.max_stepper_us = std::max(s.max_stepper_us, stepper_us_);
   s.total_stepper_us += stepper_us_;
   ++s.cycles;
+  if (stepper_us_ > 100.0) ++s.cycles_over_100us;
+  s.timing_changes += d.timing_calls;
   if (!d.active) return;
   s.max_predicted_error = std::max(s.max_predicted_error, d.predicted_error.norm());
   if (d.step != step_) {  // a new swing: the last one's verdict is in

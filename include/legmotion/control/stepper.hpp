@@ -54,10 +54,18 @@ struct StepperSettings {
   double max_backward = 0.35;  ///< [m]
   double max_outward = 0.45;   ///< [m]
   bool adapt_timing = true;
+  /// [s] (4) never shortens a step's whole single support below this (Khadiv et al.'s T_min)
+  double min_single_support = 0.5;
+  /// (4) shortens the time to touch-down by at most retime_rate control periods per cycle
+  /// beyond the cycle itself (the plan, and so the reference DCM, changes smoothly)
+  double retime_rate = 1.0;
   double dead_band = 0.01;          ///< [m] on |(e - room) exp(omega T)|
   /// [m] the CoP room r of (1'): from the ZMP reference to the stance sole's edge, less this
   /// margin, per axis of the stance frame (never negative)
   double cop_margin = 0.02;
+  /// [m/s] the error the stepper uses follows the input at most this fast (a re-timed or moved
+  /// plan makes the reference DCM's finite-difference velocity jump for one cycle)
+  double max_error_rate = 6.0;
   double max_landing_speed = 1.5;   ///< [m/s] of the commanded landing
   bool shift_later_steps = true;    ///< (3)
   void validate() const;
@@ -77,6 +85,7 @@ struct StepperDecision {
   bool moved_out_of_region = false;  ///< (5) moved fore/aft out of the forbidden region
   int landing_status = 0;     ///< ChangeStatus of the landing change (0 Applied, 1 Frozen, ...)
   bool sent = false;          ///< a landing change was sent this cycle
+  int timing_calls = 0;       ///< change_timing calls this cycle (refused ones included)
   bool frozen = false;        ///< the swinging step is in its freeze window: nothing sent
 };
 
@@ -106,6 +115,7 @@ class Stepper {
   std::vector<Pose2> nominal_;          // u_nom of every step (capacity: max_footsteps)
   std::size_t known_ = 0;               // steps whose u_nom is recorded
   Pose2 commanded_;                     // the landing last sent for step_
+  Eigen::Vector2d error_ = Eigen::Vector2d::Zero();  // the rate-limited DCM error
   ConvexPolygon sole_[2];  // each foot's outline, in its sole frame
   double foot_margin_ = 0.03;
   StepperDecision decision_;

@@ -27,6 +27,8 @@ struct SteppingStats {
   double max_stepper_us = 0.0;  ///< the stepper's own work, worst cycle [us]
   double total_stepper_us = 0.0;  ///< ... summed over the walk (mean: / cycles)
   long cycles = 0;
+  long cycles_over_100us = 0;  ///< cycles whose stepper work took more than 100 us
+  long timing_changes = 0;     ///< change_timing calls sent (each re-plans the COG preview)
   double max_predicted_error = 0.0;  ///< the largest |e exp(omega T)| seen [m]
 };
 

@@ -105,6 +105,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--stabilizer-set", metavar="NAME=VALUE", action="append", default=[],
                      help="with --controller stabilizer: override one StabilizerSettings field "
                           "(repeatable, e.g. foot_damping=false)")
+    sim.add_argument("--video", metavar="FILE", default=None,
+                     help="with --closed-loop: a video of the simulated robot, FILE.gif (Pillow) or "
+                          "FILE.mp4 (needs imageio and imageio-ffmpeg), rendered offscreen by MuJoCo "
+                          "(MUJOCO_GL=egl unless set)")
+    sim.add_argument("--video-window", metavar="T0,T1", default=None,
+                     help="with --video: only the simulated time T0..T1 [s]")
+    sim.add_argument("--video-speed", type=float, default=1.0,
+                     help="with --video: playback speed (0.5: half real time)")
     sim.add_argument("--quiet", "-q", action="store_true", help="with --closed-loop: no summary")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the whole run)")
     sim.add_argument("--kp", type=float, default=None,
@@ -242,6 +250,24 @@ def _closed_loop(args) -> int:
             raise ValueError("--stabilizer-set: only with --controller stabilizer or stepper")
         if stepper and args.controller != "stepper":
             raise ValueError("--forbid-crossing, --stepper-set: only with --controller stepper")
+        window = None
+        if args.video:
+            import math
+
+            from legmotion.video import check_path
+            check_path(args.video)
+            os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
+            if not (args.video_speed > 0 and math.isfinite(args.video_speed)):
+                raise ValueError("--video-speed: must be a positive number")
+            if args.video_window:
+                try:
+                    window = tuple(float(v) for v in args.video_window.split(","))
+                except ValueError:
+                    window = ()
+                if len(window) != 2 or not window[0] < window[1]:
+                    raise ValueError(f"--video-window: expected T0,T1 with T0 < T1, got {args.video_window!r}")
+        elif args.video_window:
+            raise ValueError("--video-window: only with --video")
         sim.validate()
     except ScenarioError as e:
         sys.stderr.write(f"{e}\n")
@@ -271,6 +297,14 @@ def _closed_loop(args) -> int:
             f"  written to {result.out_dir}\n")
     elif not result.success:
         sys.stderr.write(f"closed loop failed: {result.failure}\n")
+    if args.video:
+        from legmotion.video import footstep_overlay, write_video
+        pushes = list(scenario.pushes) + list(settings.pushes)
+        n = write_video(scenario, result, args.video, pushes=pushes,
+                        footsteps=footstep_overlay(scenario, result.report), t_range=window,
+                        speed=args.video_speed)
+        if not args.quiet:
+            sys.stderr.write(f"  video: {args.video} ({n} frames)\n")
     if getattr(args, "view", False):  # the gt_* columns give the ghost
         code = _write_view(result.out_dir, quiet=args.quiet)
         if code:
@@ -285,6 +319,9 @@ def _simulate(args) -> int:
         return _closed_loop(args)
     if args.push:
         sys.stderr.write("--push: only with --closed-loop\n")
+        return EXIT_REFUSED
+    if args.video:
+        sys.stderr.write("--video: only with --closed-loop\n")
         return EXIT_REFUSED
 
     if not os.path.isfile(os.path.join(args.run_dir, "trajectory.csv")):

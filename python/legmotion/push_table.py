@@ -91,11 +91,14 @@ def _advance(s, res, max_impulse: float, resolution: float) -> None:
 
 
 def measure(path: str, configs: Sequence[str], directions: Sequence[str], start: float, max_impulse: float,
-            resolution: float, workers: int, log=sys.stderr) -> Dict[str, Any]:
+            resolution: float, workers: int, log=sys.stderr,
+            fixed_timing_directions: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     """Every (configuration, direction) search, interleaved over ``workers`` processes."""
     import multiprocessing as mp
 
-    searches = {(c, d): _search_state(start, max_impulse, resolution) for c in configs for d in directions}
+    searches = {(c, d): _search_state(start, max_impulse, resolution) for c in configs for d in directions
+                if not (c.endswith("fixed_timing") and fixed_timing_directions is not None
+                        and d not in fixed_timing_directions)}
     wall = time.perf_counter()
     ctx = mp.get_context("fork")
     with ctx.Pool(workers) as pool:
@@ -141,13 +144,16 @@ def markdown(result: Dict[str, Any]) -> str:
     """The table: rows directions, columns configurations, impulses in N s."""
     table = result["table"]
     cfgs = [c for c, _, _ in CONFIGS if c in table]
-    dirs = list(next(iter(table.values())).keys())
+    dirs = list(table[cfgs[0]].keys())
     head = "| direction | " + " | ".join(c.replace("_", " ") for c in cfgs) + " |"
     lines = [head, "|---" * (len(cfgs) + 1) + "|"]
     for d in dirs:
         cells = []
         for c in cfgs:
-            e = table[c][d]
+            e = table[c].get(d)
+            if e is None:
+                cells.append("-")
+                continue
             v = f"{e['survivable_impulse']:.1f}" + ("+" if e["reached_max"] else "")
             if e["non_monotone"]:
                 v += "*"
@@ -174,8 +180,9 @@ def polar_plot(result: Dict[str, Any], path: str) -> None:
     for c, _, _ in CONFIGS:
         if c not in table:
             continue
-        r = [table[c][dirs[k]]["survivable_impulse"] for k in order]
-        a = [ang[k] for k in order]
+        ks = [k for k in order if dirs[k] in table[c]]
+        r = [table[c][dirs[k]]["survivable_impulse"] for k in ks]
+        a = [ang[k] for k in ks]
         ls = "--" if c.endswith("fixed_timing") else "-"
         ax.plot(a + a[:1], r + r[:1], ls, marker="o", ms=3, label=c.replace("_", " "))
     ax.set_title("survivable impulse [N s], push_walk, right foot swinging\n(0 deg forward, 90 deg inward = +y)",
@@ -272,12 +279,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--configs", nargs="*", default=[c for c, _, _ in CONFIGS])
     ap.add_argument("--directions", nargs="*", default=list(DIRECTIONS))
-    ap.add_argument("--start", type=float, default=8.0, help="first impulse [N s] (doubled until a failure)")
-    ap.add_argument("--max-impulse", type=float, default=64.0)
-    ap.add_argument("--resolution", type=float, default=1.0)
+    ap.add_argument("--start", type=float, default=10.0, help="first impulse [N s] (doubled until a failure)")
+    ap.add_argument("--max-impulse", type=float, default=40.0)
+    ap.add_argument("--resolution", type=float, default=2.0)
+    ap.add_argument("--fixed-timing-directions", nargs="*", default=["forward", "backward", "inward", "outward"],
+                    help="the fixed-timing configurations only in these directions (compute)")
     args = ap.parse_args(argv)
     path = args.scenario or _scenario_path()
-    res = measure(path, args.configs, args.directions, args.start, args.max_impulse, args.resolution, args.workers)
+    res = measure(path, args.configs, args.directions, args.start, args.max_impulse, args.resolution, args.workers,
+                  fixed_timing_directions=args.fixed_timing_directions)
     os.makedirs(os.path.join(args.out, "figures"), exist_ok=True)
     with open(os.path.join(args.out, "push_table.json"), "w") as f:
         json.dump(res, f, indent=1)

@@ -130,6 +130,44 @@ TEST(Stepper, CycleDoesNotAllocate) {
   EXPECT_TRUE(o.retimed || o.crossing);
 }
 
+// A large error toward the standing leg with crossing forbidden: the landing is clamped, the
+// swing re-timed -- never below min_single_support in all, never faster than retime_rate periods
+// per cycle -- and every change sent is followed (none Frozen or AlreadyLanded: the stepper keeps
+// out of the freeze window itself).
+TEST(Stepper, RetimingKeepsItsBoundsAndEveryChangeIsFollowed) {
+  PatternGenerator g = walk(4);
+  StepperSettings s;
+  s.allow_crossing = false;
+  s.cop_margin = 1.0;  // no stabilizer: no CoP room
+  Stepper stepper(g, s);
+  const double t0 = g.plan().step_start(0);
+  bool retimed = false, frozen_seen = false;
+  int refused = 0;
+  double last_remaining = 1e9;
+  while (!g.finished()) {
+    const double t = g.time() - t0;
+    const bool pushed = t > 0.1 && g.steps_completed() == 0;
+    const StepperDecision& d = stepper.update(pushed ? Eigen::Vector2d(0.0, 0.05) : Eigen::Vector2d::Zero());
+    if (d.active && d.step == 0) {
+      if (d.retimed) {
+        retimed = true;
+        // the time to go shrinks by at most (1 + retime_rate) periods per cycle
+        EXPECT_GE(d.remaining, last_remaining - (1.0 + s.retime_rate) * 0.005 - 1e-9);
+      }
+      last_remaining = d.remaining;
+      frozen_seen = frozen_seen || d.frozen;
+    }
+    if (d.sent && d.landing_status != 0) ++refused;
+    g.step();
+  }
+  EXPECT_TRUE(g.failure().empty()) << g.failure();
+  EXPECT_TRUE(retimed);
+  EXPECT_TRUE(frozen_seen);  // it reached its freeze window and sent nothing there
+  EXPECT_EQ(refused, 0);
+  EXPECT_GE(g.plan()[0].single_support, s.min_single_support - 1e-9);
+  EXPECT_LT(g.plan()[0].single_support, 0.8 - 1e-9);
+}
+
 TEST(Stepper, BadSettingsAreRefused) {
   PatternGenerator g = walk(2);
   StepperSettings s;

@@ -498,6 +498,8 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
     tilt_err = _tilt_between_deg(est[:n, 0:4], np.column_stack(
         [ext[f"gt_waist_{s}"] for s in ("qx", "qy", "qz", "qw")]))
     ft_zmp_err = _ft_zmp_error(cols, n, sim.ft_in_sole["left"])
+    stab = (controller if isinstance(controller, core.Stabilizer) else
+            controller.stabilizer if isinstance(controller, core.SteppingController) else None)
     stepper_report = None
     if isinstance(controller, core.SteppingController):
         from legmotion.push_recovery import stepping_report
@@ -506,6 +508,9 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         "controller": controller.name(),
         "stabilizer": _settings_dict(controller.settings) if isinstance(controller, core.Stabilizer) else
         (_settings_dict(controller.stabilizer.settings) if isinstance(controller, core.SteppingController) else None),
+        # the stabilizer's admittance-gain scale and the stance-leg compliance it measured, at the end
+        "stabilizer_gain_scale": (float(stab.state.gain_scale) if stab is not None else None),
+        "stabilizer_compliance": (float(stab.state.compliance) if stab is not None else None),
         "stepper": stepper_report,
         "noise": ({"enabled": False} if settings.noise.get("enabled", True) is False else
                   {**NOISE_DEFAULTS, **settings.noise}),

@@ -51,6 +51,8 @@ def _frames(scenario, result, fps: float, width: int, height: int, pushes: Seque
     m = sim.model
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
+    m.vis.headlight.ambient[:] = [0.45, 0.45, 0.45]
+    m.vis.headlight.diffuse[:] = [0.7, 0.7, 0.7]
     d = mujoco.MjData(m)
     c = result.columns
     t = np.asarray(c["t"], dtype=float)

@@ -11,6 +11,7 @@ import pytest
 
 import legmotion
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported: the offscreen video test
 mujoco = pytest.importorskip("mujoco")
 if not hasattr(legmotion, "SteppingController"):
     pytest.skip("compiled stepping controller not built", allow_module_level=True)

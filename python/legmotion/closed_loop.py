@@ -708,6 +708,9 @@ def _apply_pushes(pushes, log, d, root: int, t: float, dt: float) -> None:
             L = np.cross(r, f) * dt
             for c in range(3):
                 entry["angular_impulse_about_com"][c] += float(L[c])
+    if not F.any():  # no push active: skip the cross products (most of the walk's physics steps)
+        d.xfrc_applied[root, :] = 0.0
+        return
     d.xfrc_applied[root, 0:3] = F
     d.xfrc_applied[root, 3:6] = np.cross(d.xpos[root] - d.xipos[root], F)
 

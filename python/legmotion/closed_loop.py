@@ -85,6 +85,8 @@ class ClosedLoopResult:
     report: Dict[str, Any]
     columns: Dict[str, np.ndarray]
     simulation: Any  # SimulationResult
+    #: footprints.json's entries of the run (given and realized landings, modified_by)
+    footprints: List[Dict[str, Any]] = field(default_factory=list)
 
 
 def noise_settings(core, overrides: Dict[str, Any]):
@@ -590,7 +592,7 @@ def run_closed_loop(scenario, out_dir: Optional[str] = None, controller=None,
         _write_folder(out_dir, files, draw)
     return ClosedLoopResult(success=success, failure=failure, exit_code=0 if success else 1,
                             out_dir=os.path.abspath(out_dir) if out_dir else "", report=report,
-                            columns=cols, simulation=sim_res)
+                            columns=cols, simulation=sim_res, footprints=footprints)
 
 
 def _pose7(H: np.ndarray) -> np.ndarray:

@@ -318,6 +318,13 @@ def test_each_push_point_equals_simulate_closed_loop(tmp_path, push_reference):
         assert t["min_distance"][i] == rep["metrics"]["min_distance"]
         assert t["zmp_margin"][i] == -rep["checks"]["zmp_outside_support_max"]["value"]
         assert t["stayed_up"][i] == rep["simulation"]["stayed_up"]
+        # the swept step's realized landing as the run's footprints.json has it (step 0, the
+        # right foot, relative to the standing left sole's start pose)
+        fp = run.footprints[spec.step]
+        assert t["modified_by"][i] == "+".join(fp["modified_by"]), i
+        assert t["realized_x"][i] == pytest.approx(fp["realized"]["x"] - 0.0, abs=1e-9)
+        assert t["realized_y"][i] == pytest.approx(fp["realized"]["y"] - 0.095, abs=1e-9)
+        assert t["realized_yaw_deg"][i] == pytest.approx(fp["realized"]["yaw_deg"], abs=1e-9)
         push = rep["closed_loop"]["pushes"][0]
         assert (t["applied_fx"][i], t["applied_fy"][i], t["applied_time"][i]) == (push["fx"], push["fy"], push["time"])
         s = survival(SimpleNamespace(columns=run.columns, report=rep), 1.3)
@@ -330,6 +337,34 @@ def test_each_push_point_equals_simulate_closed_loop(tmp_path, push_reference):
     # the push of a named direction is push_trial's (inward while the right foot swings: +y)
     from legmotion.survival import push_direction
     assert t["applied_fy"][1] == 25.0 / 0.1 * push_direction("inward", "right")[1]
+
+
+def test_a_landing_the_controller_moved_is_named_so():
+    """Closed-loop rows: a landing whose footprint's given pose is not the scenario's (the stepper
+    changed it) is `controller` in modified_by, realized relative to the standing sole; one the
+    controller left alone and landing modification did not move copies the given landing."""
+    import math
+
+    from legmotion.scenario import parse_scenario
+    spec = _spec(PUSHES)
+    runner = PointRunner(spec)
+    sc = parse_scenario(runner.scenario_mapping(0), base_dir=spec.base_dir)
+    params = spec.point(0)
+    row = {}
+    moved = {0: ((0.25, -0.12, 0.0), (0.26, -0.12, math.radians(5.0)), ["reach"])}
+    runner._closed_landing(row, sc, params, [
+        {"step": 0, "given": {"x": 0.25, "y": -0.12, "yaw_deg": 0.0},
+         "realized": {"x": 0.26, "y": -0.12, "yaw_deg": 5.0}, "modified_by": ["reach"]}])
+    assert row["modified_by"] == "controller+reach"
+    assert (row["given_x"], row["given_y"]) == pytest.approx((0.2, -0.19))  # the scenario's step
+    assert (row["realized_x"], row["realized_y"], row["realized_yaw_deg"]) == pytest.approx((0.26, -0.215, 5.0))
+    row = {}
+    runner._fill_landing(row, sc, {0: ((0.2, -0.095, 0.0), (0.2, -0.095, 0.0), [])}, (0.0, 0.095, 0.0), 0.0)
+    assert row["modified_by"] == ""
+    assert (row["realized_x"], row["realized_y"]) == (row["given_x"], row["given_y"])
+    row = {}
+    runner._fill_landing(row, sc, moved, (0.0, 0.095, 0.0), 0.0)
+    assert row["modified_by"] == "controller+reach"
 
 
 # ---------------------------------------------------------------------------------------------

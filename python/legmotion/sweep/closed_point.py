@@ -68,9 +68,10 @@ def swept_push(scenario):
     return next((p for p in scenario.pushes if p.order == 0), None)
 
 
-def run_point(scenario, controller: str, noise: bool, row: Dict[str, Any]) -> Dict[str, Any]:
-    """Runs ``scenario`` closed loop and fills ``row`` (a result row with every column) in place;
-    returns it. Raises what ``run_closed_loop`` raises (the caller records it)."""
+def run_point(scenario, controller: str, noise: bool, row: Dict[str, Any]):
+    """Runs ``scenario`` closed loop and fills ``row`` (a result row with every column but the
+    landing's) in place; returns the run (``ClosedLoopResult``: its ``footprints`` give the
+    landing). Raises what ``run_closed_loop`` raises (the caller records it)."""
     from legmotion.closed_loop import ClosedLoopSettings, run_closed_loop
     from legmotion.survival import _swinging, survival
 
@@ -108,7 +109,7 @@ def run_point(scenario, controller: str, noise: bool, row: Dict[str, Any]) -> Di
         if entry is not None:
             row["applied_impulse"] = math.hypot(*entry["applied_impulse"])
         row["push_swing_foot"] = _swinging(scenario, p.time) or ""
-    return row
+    return res
 
 
 def _push_entry(log, p) -> Optional[Dict[str, Any]]:

@@ -221,7 +221,8 @@ class PointRunner:
             return row
         given = (row["given_x"], row["given_y"], row["given_yaw_deg"])
         try:
-            closed_point.run_point(scenario, controller, self.spec.closed_loop.noise, row)
+            res = closed_point.run_point(scenario, controller, self.spec.closed_loop.noise, row)
+            self._closed_landing(row, scenario, params, res.footprints)
         except (ScenarioError, ValueError) as e:  # refused by run_closed_loop (a controller name)
             row.update(failed_row("refused", " ".join(str(e).split()), given))
         except Exception as e:  # noqa: BLE001
@@ -230,8 +231,8 @@ class PointRunner:
         return row
 
     def _given(self, row: Dict[str, Any], sc, params: Dict[str, Any]) -> None:
-        """The given landing of the swept step in the standing sole's frame (closed-loop rows:
-        run_closed_loop does not return the realized footprints)."""
+        """The given landing of the swept step in the standing sole's frame (closed-loop rows,
+        before the run; :meth:`_closed_landing` completes them from the run's footprints)."""
         fs = sc.footsteps[self.spec.step]
         stand = self.standing_pose(params)
         g = relative_pose(stand, (fs.x, fs.y, fs.yaw))
@@ -259,10 +260,33 @@ class PointRunner:
 
     def _landing(self, row: Dict[str, Any], gen, sc, start) -> None:
         """Given and realized landing of the swept step, in the standing sole's frame."""
+        fps = {}
+        for i, fp in enumerate(gen.footprints()):
+            reasons = [n for n, f in (("overlap", getattr(fp, "by_overlap", False)),
+                                      ("reach", getattr(fp, "by_reach", False))) if f]
+            fps[int(getattr(fp, "step", i))] = (_pose3(fp.given), _pose3(fp.realized), reasons)
+        other = "right" if sc.footsteps[self.spec.step].side == "left" else "left"
+        p = start[other]
+        start_yaw_deg = sc.start[other].yaw_deg if sc.start is not None else math.degrees(p.yaw)
+        self._fill_landing(row, sc, fps, (float(p.x), float(p.y), float(p.yaw)), start_yaw_deg)
+
+    def _closed_landing(self, row: Dict[str, Any], sc, params: Dict[str, Any], footprints) -> None:
+        """Realized landing of the swept step of a closed-loop point from its run's
+        ``footprints.json`` entries (``ClosedLoopResult.footprints``), as :meth:`_landing`."""
+        fps = {int(e["step"]): (_pose3d(e["given"]), _pose3d(e["realized"]), list(e["modified_by"]))
+               for e in footprints}
+        stand = self.standing_pose(params)
+        self._fill_landing(row, sc, fps, stand, math.degrees(stand[2]))
+
+    def _fill_landing(self, row, sc, fps, start_pose, start_yaw_deg) -> None:
+        """The landing columns from the footprints ``fps`` (step -> given pose, realized pose,
+        reasons; poses (x, y, yaw [rad]) in the world) and the standing sole's start pose. The
+        realized landing is relative to the standing sole as realized. A footprint whose given
+        pose is not the scenario's (moved by the closed loop's controller, e.g. the stepper) has
+        ``controller`` in ``modified_by``."""
         step = self.spec.step
         fs = sc.footsteps[step]
         other = "right" if fs.side == "left" else "left"
-        fps = {int(getattr(fp, "step", i)): fp for i, fp in enumerate(gen.footprints())}
         stand_given = stand_real = None
         stand_yaw_deg = 0.0
         for j in range(step - 1, -1, -1):
@@ -270,12 +294,11 @@ class PointRunner:
                 prev = sc.footsteps[j]
                 stand_given, stand_yaw_deg = (prev.x, prev.y, prev.yaw), prev.yaw_deg
                 fp = fps.get(j)
-                stand_real = _pose3(fp.realized) if fp is not None else None
+                stand_real = fp[1] if fp is not None else None
                 break
         if stand_given is None:
-            p = start[other]
-            stand_given = stand_real = (float(p.x), float(p.y), float(p.yaw))
-            stand_yaw_deg = sc.start[other].yaw_deg if sc.start is not None else math.degrees(p.yaw)
+            stand_given = stand_real = start_pose
+            stand_yaw_deg = start_yaw_deg
         g = relative_pose(stand_given, (fs.x, fs.y, fs.yaw))
         # yaw from the degrees as written, so that a grid value comes back exactly
         row["given_x"], row["given_y"] = g[0], g[1]
@@ -283,17 +306,27 @@ class PointRunner:
         fp = fps.get(step)
         if fp is None or stand_real is None:
             return
-        from legmotion.recorder import _pose_dict, _same_pose
-        real = _pose3(fp.realized)
-        if _same_pose(_pose_dict(fp.given), _pose_dict(fp.realized)):  # as footprints.json
-            row["realized_x"], row["realized_y"], row["realized_yaw_deg"] = \
-                row["given_x"], row["given_y"], row["given_yaw_deg"]
-            row["modified_by"] = ""
-        else:
-            r = relative_pose(stand_real, real)
-            row["realized_x"], row["realized_y"], row["realized_yaw_deg"] = r[0], r[1], math.degrees(r[2])
-            row["modified_by"] = "+".join(n for n, f in (("overlap", getattr(fp, "by_overlap", False)),
-                                                         ("reach", getattr(fp, "by_reach", False))) if f)
+        from legmotion.recorder import _same_pose
+        given, real, reasons = fp
+        if _same_pose(_yaw_deg(given), _yaw_deg(real)):  # as footprints.json
+            if _same_pose(_yaw_deg(given), {"x": fs.x, "y": fs.y, "yaw_deg": fs.yaw_deg}):
+                row["realized_x"], row["realized_y"], row["realized_yaw_deg"] = \
+                    row["given_x"], row["given_y"], row["given_yaw_deg"]
+                row["modified_by"] = ""
+                return
+        r = relative_pose(stand_real, real)
+        row["realized_x"], row["realized_y"], row["realized_yaw_deg"] = r[0], r[1], math.degrees(r[2])
+        moved = not _same_pose(_yaw_deg(given), {"x": fs.x, "y": fs.y, "yaw_deg": fs.yaw_deg})
+        row["modified_by"] = "+".join((["controller"] if moved else []) + reasons)
+
+
+def _pose3d(d: Dict[str, float]) -> Tuple[float, float, float]:
+    """(x, y, yaw [rad]) of a footprints.json pose."""
+    return (float(d["x"]), float(d["y"]), math.radians(float(d["yaw_deg"])))
+
+
+def _yaw_deg(p: Tuple[float, float, float]) -> Dict[str, float]:
+    return {"x": p[0], "y": p[1], "yaw_deg": math.degrees(p[2])}
 
 
 def _pose3(p) -> Tuple[float, float, float]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from legmotion.multibody_zmp import quaternions_from_rotations
 from legmotion.recorder import (POSE_SUFFIXES, STAGES, _percentiles, _pose_dict,  # noqa: F401
-                                _same_pose)
+                                footprint_entries)
 from legmotion.run_folder import FOOTPRINTS_FILE, REPORT_FILE, TRAJECTORY_FILE  # noqa: F401
 from legmotion.run_folder import dump_json as _dump_json  # noqa: F401
 
@@ -154,37 +154,10 @@ def _format_csv(cols: Dict[str, np.ndarray], header: List[str]) -> str:
 
 
 def _footprints(prep: PreparedRun, event_log) -> tuple:
-    """footprints.json entries and warnings. A given pose equal (to rounding) to the footstep or
-    one of its applied events is written with that request's exact values."""
-    sc = prep.scenario
-    entries, warnings = [], []
-    fps = list(prep.generator.footprints())
-    for i, fp in enumerate(fps):
-        step = int(getattr(fp, "step", i))
-        given = _pose_dict(fp.given)
-        realized = _pose_dict(fp.realized)
-        if 0 <= step < len(sc.footsteps):
-            fs = sc.footsteps[step]
-            asks = [{"x": fs.x, "y": fs.y, "yaw_deg": fs.yaw_deg}]
-            asks += [{"x": e["x"], "y": e["y"], "yaw_deg": e["yaw_deg"]} for e in event_log
-                     if e["step"] == step and e["status"] == "applied"]
-            for ask in reversed(asks):
-                if _same_pose(given, ask):
-                    given = dict(ask)
-                    break
-        if _same_pose(given, realized):
-            realized = dict(given)
-            reasons = []
-        else:
-            reasons = [r for r, flag in (("overlap", getattr(fp, "by_overlap", False)),
-                                         ("reach", getattr(fp, "by_reach", False))) if flag]
-            if not reasons:
-                warnings.append(f"footprint {step}: realized differs from given but the generator "
-                                "gave no reason")
-        entries.append({"step": step, "side": _side_name(fp.side), "given": given,
-                        "realized": realized, "modified_by": reasons,
-                        "landed": bool(getattr(fp, "landed", False))})
-    return entries, warnings
+    """footprints.json entries and warnings (legmotion.recorder.footprint_entries) of a run
+    whose footsteps and applied events are ``prep.scenario`` and ``event_log``."""
+    from legmotion.run import _requests  # (run imports this module)
+    return footprint_entries(prep.generator, _requests(prep.scenario, event_log))
 
 
 

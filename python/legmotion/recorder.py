@@ -162,6 +162,47 @@ def _verdict(checks, generator, failure: Optional[str], expect_collision: bool) 
     return verdict
 
 
+def footprint_entries(generator, requests: Optional[Callable[[int], List[Dict[str, float]]]] = None) -> tuple:
+    """footprints.json's entries of ``generator``'s footprints and the warnings about them. A
+    given pose equal (to rounding) to one of the poses ``requests(step)`` asked for that step (its
+    footstep, then its applied events) is written with that request's exact values. The one
+    writer of footprints for open-loop runs (RunRecorder) and closed-loop runs."""
+    entries, warnings = [], []
+    for i, fp in enumerate(generator.footprints()):
+        step = int(getattr(fp, "step", i))
+        given = _pose_dict(fp.given)
+        realized = _pose_dict(fp.realized)
+        for ask in reversed(requests(step) if requests else []):
+            if _same_pose(given, ask):
+                given = dict(ask)
+                break
+        if _same_pose(given, realized):
+            realized = dict(given)
+            reasons = []
+        else:
+            reasons = [r for r, flag in (("overlap", fp.by_overlap), ("reach", fp.by_reach)) if flag]
+            if not reasons:
+                warnings.append(f"footprint {step}: realized differs from given but the generator "
+                                "gave no reason")
+        entries.append({"step": step, "side": side_name(fp.side), "given": given,
+                        "realized": realized, "modified_by": reasons, "landed": bool(fp.landed),
+                        "landing_time": float(fp.landing_time)})
+        if getattr(fp, "by_prediction", False):
+            entries[-1]["predicted"] = True
+    # Every change of a commanded landing (issue 13, figures/landing_corrections.png).
+    changes = getattr(generator, "landing_changes", None)
+    if changes is not None:
+        for e in entries:
+            e["corrections"] = []
+        for c in changes():
+            if 0 <= c.step < len(entries):
+                entries[c.step]["corrections"].append({
+                    "cause": c.cause, "t_first": float(c.t_first), "t_last": float(c.t_last),
+                    "cycles": int(c.cycles), "touch_down": float(c.touch_down),
+                    "from": _pose_dict(c.from_pose), "to": _pose_dict(c.to_pose)})
+    return entries, warnings
+
+
 class RunRecorder:
     """Streams a walk's cycles into a run folder and writes its verdict.
 
@@ -279,40 +320,7 @@ class RunRecorder:
 
     # -- the end -----------------------------------------------------------------------------
     def _footprints(self) -> tuple:
-        entries, warnings = [], []
-        for i, fp in enumerate(self.generator.footprints()):
-            step = int(getattr(fp, "step", i))
-            given = _pose_dict(fp.given)
-            realized = _pose_dict(fp.realized)
-            for ask in reversed(self.requests(step) if self.requests else []):
-                if _same_pose(given, ask):
-                    given = dict(ask)
-                    break
-            if _same_pose(given, realized):
-                realized = dict(given)
-                reasons = []
-            else:
-                reasons = [r for r, flag in (("overlap", fp.by_overlap), ("reach", fp.by_reach)) if flag]
-                if not reasons:
-                    warnings.append(f"footprint {step}: realized differs from given but the generator "
-                                    "gave no reason")
-            entries.append({"step": step, "side": side_name(fp.side), "given": given,
-                            "realized": realized, "modified_by": reasons, "landed": bool(fp.landed),
-                            "landing_time": float(fp.landing_time)})
-            if getattr(fp, "by_prediction", False):
-                entries[-1]["predicted"] = True
-        # Every change of a commanded landing (issue 13, figures/landing_corrections.png).
-        changes = getattr(self.generator, "landing_changes", None)
-        if changes is not None:
-            for e in entries:
-                e["corrections"] = []
-            for c in changes():
-                if 0 <= c.step < len(entries):
-                    entries[c.step]["corrections"].append({
-                        "cause": c.cause, "t_first": float(c.t_first), "t_last": float(c.t_last),
-                        "cycles": int(c.cycles), "touch_down": float(c.touch_down),
-                        "from": _pose_dict(c.from_pose), "to": _pose_dict(c.to_pose)})
-        return entries, warnings
+        return footprint_entries(self.generator, self.requests)
 
     def _metrics(self, footprints, verdict) -> Dict[str, Any]:
         m: Dict[str, Any] = {}

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "legmotion/control/corrected_command.hpp"
+#include "legmotion/geometry/pose2.hpp"
 #include "legmotion/landing/landing_change_log.hpp"
 #include "legmotion/landing/landing_modifier.hpp"
 #include "legmotion/model/robot_model.hpp"
@@ -13,10 +14,6 @@
 namespace legmotion {
 
 namespace {
-
-Pose2 to_pose2(const Eigen::Isometry3d& T) {
-  return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
-}
 
 bool same_pose(const Pose2& a, const Pose2& b) {
   return std::abs(a.x - b.x) < 1e-9 && std::abs(a.y - b.y) < 1e-9 && std::abs(wrap_angle(a.yaw - b.yaw)) < 1e-9;

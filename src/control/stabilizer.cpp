@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "legmotion/geometry/pose2.hpp"
 #include "legmotion/model/robot_model.hpp"
 #include "legmotion/pattern_generator.hpp"
 
@@ -14,10 +15,6 @@ namespace {
 constexpr double kComplianceMinForce = 200.0;  // [N] the stance load above which the sag is used
 
 double clamp(double v, double lim) { return std::max(-lim, std::min(lim, v)); }
-
-Pose2 ground(const Eigen::Isometry3d& T) {
-  return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
-}
 
 // The point of `P` nearest to `p`, kept `margin` inside P's boundary (exact along an edge,
 // approximate within `margin` of a corner).
@@ -218,7 +215,7 @@ void Stabilizer::compute(const ControllerInput& in, GeneratorCorrections& out) {
     pd += (1.0 + s.dcm_gain / w) * e + (s.dcm_integral_gain / w) * state_.dcm_average_error +
           (s.dcm_derivative_gain / w) * error_rate_;
   ConvexPolygon foot[2];
-  for (int i = 0; i < 2; ++i) foot[i] = sole_[i].transformed(ground(ref.sole[i]));
+  for (int i = 0; i < 2; ++i) foot[i] = sole_[i].transformed(to_pose2(ref.sole[i]));
   if (ds) {
     Eigen::Vector2d pts[2 * ConvexPolygon::kMaxVertices];
     int n = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "legmotion/geometry/pose2.hpp"
 #include "legmotion/model/robot_models.hpp"
 #include "legmotion/pattern_generator.hpp"
 #include "legmotion/swing/swing_path.hpp"
@@ -16,10 +17,6 @@ void positive(double v, const char* field) {
 }
 void nonneg(double v, const char* field) {
   if (!std::isfinite(v) || v < 0.0) throw InvalidArgument(field, "must be a non-negative finite number");
-}
-
-Pose2 pose2_of(const Eigen::Isometry3d& T) {
-  return Pose2{T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
 }
 
 // World <-> stance frame (x forward, l toward the swing foot's own side).
@@ -126,7 +123,7 @@ const StepperDecision& Stepper::update(const Eigen::Vector2d& dcm_error) {
   const std::size_t i = static_cast<std::size_t>(ph.step);
   const Footstep& st = plan[i];
   const Side swing = st.side;
-  const Pose2 stance = pose2_of(out.sole[index(other(swing))]);
+  const Pose2 stance = to_pose2(out.sole[index(other(swing))]);
   if (step_ != ph.step) {  // a new swing: start from its nominal landing
     step_ = ph.step;
     commanded_ = plan[i].pose;
